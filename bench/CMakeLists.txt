@@ -1,0 +1,8 @@
+find_package(benchmark REQUIRED)
+file(GLOB WORKZONE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(WORKZONE_BENCH_SOURCES)
+  add_executable(workzone_bench ${WORKZONE_BENCH_SOURCES})
+  target_link_libraries(workzone_bench PRIVATE workzone_lib benchmark::benchmark benchmark::benchmark_main workzone_warnings)
+  target_compile_definitions(workzone_bench PRIVATE WORKZONE_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+  set_target_properties(workzone_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
+endif()

@@ -1,0 +1,12 @@
+#pragma once
+#include <CLI/CLI.hpp>
+
+namespace workzone::cli {
+
+// Each subcommand lives in its own cmd_<name>.cpp and records its exit code here.
+void add_config_command(CLI::App& app);
+
+void set_exit_code(int code);
+int exit_code();
+
+}  // namespace workzone::cli

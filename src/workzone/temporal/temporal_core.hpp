@@ -1,0 +1,57 @@
+#pragma once
+#include <optional>
+
+#include "workzone/core/types.hpp"
+#include "workzone/temporal/cue_score.hpp"
+#include "workzone/temporal/fusion.hpp"
+#include "workzone/temporal/state_machine.hpp"
+
+namespace workzone {
+
+struct TemporalConfig {
+  FusionConfig fusion;
+  StateMachineConfig state_machine;
+  CueGroupsConfig cue_groups;
+};
+
+struct TemporalOutput {
+  std::int64_t frame = 0;
+  double time_sec = 0.0;
+  double c_yolo = 0.0;
+  std::optional<double> c_clip;
+  double c_fused = 0.0;
+  double c_ema = 0.0;
+  ZoneState state = ZoneState::kOutside;
+  std::optional<StateTransition> transition;
+};
+
+/// Cue scoring, verification fusion, EMA and the state machine, one processed frame at a time.
+/// Holds per-drive state; not shared between threads.
+class TemporalCore {
+ public:
+  explicit TemporalCore(const TemporalConfig& config)
+      : fusion_(config.fusion), scorer_(config.cue_groups), ema_(config.fusion.ema_beta), machine_(config.state_machine) {}
+
+  TemporalOutput step(const FramePerception& perception) {
+    TemporalOutput out;
+    out.frame = perception.frame;
+    out.time_sec = perception.time_sec;
+    out.c_yolo = scorer_.score(perception.detections);
+    out.c_clip = perception.clip;
+    out.c_fused = fuse_scores(out.c_yolo, perception.clip, fusion_);
+    out.c_ema = ema_.update(out.c_fused);
+    out.transition = machine_.step(out.c_ema, perception.time_sec);
+    out.state = machine_.state();
+    return out;
+  }
+
+  const CueScorer& scorer() const { return scorer_; }
+
+ private:
+  FusionConfig fusion_;
+  CueScorer scorer_;
+  Ema ema_;
+  ZoneStateMachine machine_;
+};
+
+}  // namespace workzone

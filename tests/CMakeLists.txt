@@ -1,0 +1,23 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test binary per stage folder (tests/<stage>/*.cpp), so a stage's tests build and run on their own.
+file(GLOB WORKZONE_TEST_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${WORKZONE_TEST_DIRS})
+  if(IS_DIRECTORY ${dir} AND NOT dir MATCHES "/data$")
+    get_filename_component(stage ${dir} NAME)
+    file(GLOB stage_sources CONFIGURE_DEPENDS ${dir}/*.cpp)
+    if(stage_sources)
+      add_executable(test_${stage} ${stage_sources})
+      target_link_libraries(test_${stage} PRIVATE workzone_lib GTest::gtest GTest::gtest_main GTest::gmock workzone_warnings)
+      target_include_directories(test_${stage} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+      target_compile_definitions(test_${stage} PRIVATE
+        WORKZONE_FIXTURE_DIR="${WORKZONE_FIXTURE_DIR}"
+        WORKZONE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+        WORKZONE_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
+        WORKZONE_CLI_PATH="$<TARGET_FILE:workzone>")
+      add_dependencies(test_${stage} workzone workzone_fixtures)
+      gtest_discover_tests(test_${stage} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+    endif()
+  endif()
+endforeach()
