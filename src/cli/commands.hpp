@@ -6,6 +6,9 @@ namespace workzone::cli {
 // Each subcommand lives in its own cmd_<name>.cpp and records its exit code here.
 void add_config_command(CLI::App& app);
 void add_eval_command(CLI::App&);
+void add_report_command(CLI::App&);
+void add_calibrate_command(CLI::App&);
+void add_ablate_command(CLI::App&);
 void add_synth_command(CLI::App&);
 
 void set_exit_code(int code);

@@ -11,6 +11,9 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "workzone 0.1.0");
   workzone::cli::add_config_command(app);
   workzone::cli::add_eval_command(app);
+  workzone::cli::add_report_command(app);
+  workzone::cli::add_calibrate_command(app);
+  workzone::cli::add_ablate_command(app);
   workzone::cli::add_synth_command(app);
   CLI11_PARSE(app, argc, argv);
   return workzone::cli::exit_code();
