@@ -9,6 +9,7 @@ void add_eval_command(CLI::App&);
 void add_report_command(CLI::App&);
 void add_calibrate_command(CLI::App&);
 void add_ablate_command(CLI::App&);
+void add_run_command(CLI::App& app);
 void add_synth_command(CLI::App&);
 
 void set_exit_code(int code);

@@ -9,6 +9,7 @@ int main(int argc, char** argv) {
   CLI::App app{"workzone: road work zone state and law-aware temporary speed limits from a forward camera"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "workzone 0.1.0");
+  workzone::cli::add_run_command(app);
   workzone::cli::add_config_command(app);
   workzone::cli::add_eval_command(app);
   workzone::cli::add_report_command(app);

@@ -42,14 +42,16 @@ TEST(Config, UnknownSectionIsAnError) {
 TEST(Config, OutOfRangeValueIsAnError) {
   auto c = parse_config("state_machine:\n  exit_threshold: 1.5\n", "t.yaml");
   ASSERT_FALSE(c);
-  EXPECT_NE(c.error().message.find("state_machine.exit_threshold = 1.5 is out of range [0, 1]"), std::string::npos)
+  EXPECT_NE(c.error().message.find("state_machine.exit_threshold = 1.5 is out of range [0, 1]"),
+            std::string::npos)
       << c.error().message;
 }
 
 TEST(Config, WrongTypeIsAnError) {
   auto c = parse_config("fusion:\n  clip_gate: high\n", "t.yaml");
   ASSERT_FALSE(c);
-  EXPECT_NE(c.error().message.find("fusion.clip_gate must be a number"), std::string::npos) << c.error().message;
+  EXPECT_NE(c.error().message.find("fusion.clip_gate must be a number"), std::string::npos)
+      << c.error().message;
 }
 
 TEST(Config, MalformedYamlIsAnError) {
@@ -65,7 +67,8 @@ TEST(Config, InconsistentThresholdsAreAnError) {
 }
 
 TEST(Config, CueGroupsOverrideAddAndRemove) {
-  auto c = parse_config("cue_groups:\n  personnel: []\n  lights: [Arrow Board]\n  equipment: [Work Vehicle]\n", "t.yaml");
+  auto c = parse_config(
+      "cue_groups:\n  personnel: []\n  lights: [Arrow Board]\n  equipment: [Work Vehicle]\n", "t.yaml");
   ASSERT_TRUE(c) << c.error().message;
   const auto& g = c->temporal.cue_groups.groups;
   ASSERT_EQ(g.size(), 4U);
@@ -89,7 +92,8 @@ TEST(Config, DumpRoundTrips) {
 TEST(Config, BadChoiceIsAnError) {
   auto c = parse_config("detector:\n  kind: tensorrt\n", "t.yaml");
   ASSERT_FALSE(c);
-  EXPECT_NE(c.error().message.find("detector.kind = 'tensorrt' is not one of"), std::string::npos) << c.error().message;
+  EXPECT_NE(c.error().message.find("detector.kind = 'tensorrt' is not one of"), std::string::npos)
+      << c.error().message;
 }
 
 }  // namespace

@@ -19,11 +19,13 @@ Status check_consistency(const Config& c, const std::string& source) {
   const auto& sm = c.temporal.state_machine;
   if (sm.entry_threshold < sm.approach_threshold) {
     return fail(source + ": state_machine.entry_threshold (" + std::to_string(sm.entry_threshold) +
-                ") must not be below state_machine.approach_threshold (" + std::to_string(sm.approach_threshold) + ")");
+                ") must not be below state_machine.approach_threshold (" +
+                std::to_string(sm.approach_threshold) + ")");
   }
   if (sm.exit_threshold > sm.entry_threshold) {
     return fail(source + ": state_machine.exit_threshold (" + std::to_string(sm.exit_threshold) +
-                ") must not be above state_machine.entry_threshold (" + std::to_string(sm.entry_threshold) + ")");
+                ") must not be above state_machine.entry_threshold (" + std::to_string(sm.entry_threshold) +
+                ")");
   }
   return {};
 }

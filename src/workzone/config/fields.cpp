@@ -7,13 +7,19 @@
 namespace workzone {
 
 ConfigReader::ConfigReader(YAML::Node node, std::string file, std::string prefix)
-    : ConfigReader(std::move(node), std::move(file), std::move(prefix), std::make_shared<std::vector<std::string>>()) {}
+    : ConfigReader(std::move(node), std::move(file), std::move(prefix),
+                   std::make_shared<std::vector<std::string>>()) {}
 
 ConfigReader::ConfigReader(YAML::Node node, std::string file, std::string prefix,
                            std::shared_ptr<std::vector<std::string>> errors)
-    : node_(std::move(node)), file_(std::move(file)), prefix_(std::move(prefix)), errors_(std::move(errors)) {}
+    : node_(std::move(node)),
+      file_(std::move(file)),
+      prefix_(std::move(prefix)),
+      errors_(std::move(errors)) {}
 
-std::string ConfigReader::dotted(const char* key) const { return prefix_.empty() ? key : prefix_ + "." + key; }
+std::string ConfigReader::dotted(const char* key) const {
+  return prefix_.empty() ? key : prefix_ + "." + key;
+}
 
 YAML::Node ConfigReader::lookup(const char* key) {
   known_.insert(key);
@@ -57,7 +63,9 @@ void ConfigReader::integer(const char* key, int& value, int lo, int hi) {
     return;
   }
   if (v < lo || v > hi) {
-    error(n, key, "= " + std::to_string(v) + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    error(n, key,
+          "= " + std::to_string(v) + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) +
+              "]");
     return;
   }
   value = v;

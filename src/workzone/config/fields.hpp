@@ -49,7 +49,8 @@ class ConfigReader {
   Status status() const;
 
  private:
-  ConfigReader(YAML::Node node, std::string file, std::string prefix, std::shared_ptr<std::vector<std::string>> errors);
+  ConfigReader(YAML::Node node, std::string file, std::string prefix,
+               std::shared_ptr<std::vector<std::string>> errors);
   YAML::Node lookup(const char* key);
   std::string dotted(const char* key) const;
   void error(const YAML::Node& at, const char* key, const std::string& problem);
@@ -65,11 +66,17 @@ class ConfigReader {
 class ConfigWriter {
  public:
   explicit ConfigWriter(YAML::Emitter& out) : out_(out) {}
-  void number(const char* key, const double& value, double, double) { out_ << YAML::Key << key << YAML::Value << value; }
-  void integer(const char* key, const int& value, int, int) { out_ << YAML::Key << key << YAML::Value << value; }
+  void number(const char* key, const double& value, double, double) {
+    out_ << YAML::Key << key << YAML::Value << value;
+  }
+  void integer(const char* key, const int& value, int, int) {
+    out_ << YAML::Key << key << YAML::Value << value;
+  }
   void flag(const char* key, const bool& value) { out_ << YAML::Key << key << YAML::Value << value; }
   void text(const char* key, const std::string& value) { out_ << YAML::Key << key << YAML::Value << value; }
-  void choice(const char* key, const std::string& value, std::initializer_list<const char*>) { text(key, value); }
+  void choice(const char* key, const std::string& value, std::initializer_list<const char*>) {
+    text(key, value);
+  }
   void text_list(const char* key, const std::vector<std::string>& value);
   void named_lists(const char* key, const NamedLists& value);
   template <typename Fn>

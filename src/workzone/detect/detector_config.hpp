@@ -17,9 +17,7 @@ struct DetectorConfig {
 };
 
 template <typename V, typename C>
-void visit_fields(V& v, C& c)
-  requires std::is_same_v<std::remove_const_t<C>, DetectorConfig>
-{
+void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, DetectorConfig> {
   v.choice("kind", c.kind, {"auto", "cue", "onnx"});
   v.text("model", c.model);
   v.text("names", c.names);

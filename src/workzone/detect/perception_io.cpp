@@ -19,10 +19,12 @@ Result<FramePerception> parse_perception_line(const std::string& line, const std
   if (!j.is_object()) return fail(where + ": expected a JSON object per line");
   FramePerception p;
   try {
-    if (!j.contains("frame") || !j["frame"].is_number_integer()) return fail(where + ": missing integer \"frame\"");
+    if (!j.contains("frame") || !j["frame"].is_number_integer())
+      return fail(where + ": missing integer \"frame\"");
     p.frame = j["frame"].get<std::int64_t>();
     if (p.frame < 0) return fail(where + ": \"frame\" must be >= 0");
-    if (!j.contains("time_sec") || !j["time_sec"].is_number()) return fail(where + ": missing number \"time_sec\"");
+    if (!j.contains("time_sec") || !j["time_sec"].is_number())
+      return fail(where + ": missing number \"time_sec\"");
     p.time_sec = j["time_sec"].get<double>();
     if (!std::isfinite(p.time_sec)) return fail(where + ": \"time_sec\" must be finite");
     if (j.contains("clip") && !j["clip"].is_null()) {
@@ -38,7 +40,8 @@ Result<FramePerception> parse_perception_line(const std::string& line, const std
       for (std::size_t i = 0; i < dets.size(); ++i) {
         const json& d = dets[i];
         const std::string at = where + ": detections[" + std::to_string(i) + "]";
-        if (!d.is_object() || !d.contains("class") || !d["class"].is_string()) return fail(at + " needs a string \"class\"");
+        if (!d.is_object() || !d.contains("class") || !d["class"].is_string())
+          return fail(at + " needs a string \"class\"");
         if (!d.contains("score") || !d["score"].is_number()) return fail(at + " needs a number \"score\"");
         const double score = d["score"].get<double>();
         if (!(score >= 0.0 && score <= 1.0)) return fail(at + ": \"score\" must be in [0, 1]");
@@ -47,9 +50,11 @@ Result<FramePerception> parse_perception_line(const std::string& line, const std
         det.score = static_cast<float>(score);
         if (d.contains("box")) {
           const json& b = d["box"];
-          if (!b.is_array() || b.size() != 4 || !std::all_of(b.begin(), b.end(), [](const json& v) { return v.is_number(); }))
+          if (!b.is_array() || b.size() != 4 ||
+              !std::all_of(b.begin(), b.end(), [](const json& v) { return v.is_number(); }))
             return fail(at + ": \"box\" must be [x1, y1, x2, y2]");
-          const auto x1 = b[0].get<float>(), y1 = b[1].get<float>(), x2 = b[2].get<float>(), y2 = b[3].get<float>();
+          const auto x1 = b[0].get<float>(), y1 = b[1].get<float>(), x2 = b[2].get<float>(),
+                     y2 = b[3].get<float>();
           det.box = cv::Rect2f(x1, y1, x2 - x1, y2 - y1);
         }
         p.detections.push_back(std::move(det));

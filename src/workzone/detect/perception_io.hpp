@@ -1,6 +1,7 @@
 #pragma once
 // Per-frame perception as JSON Lines, one object per processed frame:
-//   {"frame": 12, "time_sec": 0.4, "detections": [{"class": "Cone", "score": 0.81, "box": [x1, y1, x2, y2]}], "clip": 0.62}
+//   {"frame": 12, "time_sec": 0.4, "detections": [{"class": "Cone", "score": 0.81, "box": [x1, y1, x2, y2]}],
+//   "clip": 0.62}
 // `clip` is optional. `workzone run --save-perception` writes it; `--replay-perception` reads it back, so the
 // temporal stages (and calibration) can re-run without the networks.
 #include <cstdint>

@@ -2,8 +2,12 @@
 
 namespace workzone {
 
+// Frame times are sums and quotients of floats (e.g. 1.67 - 1.0 < 0.67 in binary), so durations get a
+// tolerance far below any frame interval.
+constexpr double kTimeEpsilon = 1e-9;
+
 bool ZoneStateMachine::below_held(double time_sec) const {
-  return below_since_ && time_sec - *below_since_ >= config_.outside_confirm_s;
+  return below_since_ && time_sec - *below_since_ >= config_.outside_confirm_s - kTimeEpsilon;
 }
 
 void ZoneStateMachine::enter(ZoneState next, double time_sec) {
@@ -42,7 +46,7 @@ std::optional<StateTransition> ZoneStateMachine::step(double s, double time_sec)
       } else if (below_held(time_sec)) {
         enter(ZoneState::kOutside, time_sec);
         reason = "score < approach_threshold for outside_confirm_s";
-      } else if (time_sec - entered_sec_ >= config_.approach_timeout_s) {
+      } else if (time_sec - entered_sec_ >= config_.approach_timeout_s - kTimeEpsilon) {
         enter(ZoneState::kOutside, time_sec);
         reason = "approach_timeout_s elapsed";
         timed_out = true;

@@ -33,7 +33,8 @@ struct StateMachineConfig {
 /// ending in '*' matches every class with that prefix.
 struct CueGroupsConfig {
   NamedLists groups = {
-      {"channelization", {"Cone", "Fence", "Drum", "Barricade", "Barrier", "Vertical Panel", "Tubular Marker"}},
+      {"channelization",
+       {"Cone", "Fence", "Drum", "Barricade", "Barrier", "Vertical Panel", "Tubular Marker"}},
       {"signage",
        {"Arrow Board", "Temporary Traffic Control Message Board", "Temporary Traffic Control Sign",
         "Temporary Traffic Control Sign: *"}},
@@ -43,18 +44,14 @@ struct CueGroupsConfig {
 };
 
 template <typename V, typename C>
-void visit_fields(V& v, C& c)
-  requires std::is_same_v<std::remove_const_t<C>, FusionConfig>
-{
+void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, FusionConfig> {
   v.number("clip_gate", c.clip_gate, 0.0, 1.0);
   v.number("yolo_weight", c.yolo_weight, 0.0, 1.0);
   v.number("ema_beta", c.ema_beta, 1e-6, 1.0);
 }
 
 template <typename V, typename C>
-void visit_fields(V& v, C& c)
-  requires std::is_same_v<std::remove_const_t<C>, StateMachineConfig>
-{
+void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, StateMachineConfig> {
   v.number("approach_threshold", c.approach_threshold, 0.0, 1.0);
   v.number("entry_threshold", c.entry_threshold, 0.0, 1.0);
   v.number("exit_threshold", c.exit_threshold, 0.0, 1.0);

@@ -30,7 +30,10 @@ struct TemporalOutput {
 class TemporalCore {
  public:
   explicit TemporalCore(const TemporalConfig& config)
-      : fusion_(config.fusion), scorer_(config.cue_groups), ema_(config.fusion.ema_beta), machine_(config.state_machine) {}
+      : fusion_(config.fusion),
+        scorer_(config.cue_groups),
+        ema_(config.fusion.ema_beta),
+        machine_(config.state_machine) {}
 
   TemporalOutput step(const FramePerception& perception) {
     TemporalOutput out;

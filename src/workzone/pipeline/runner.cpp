@@ -1,0 +1,225 @@
+#include "workzone/pipeline/runner.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "workzone/detect/detector_factory.hpp"
+#include "workzone/detect/perception_io.hpp"
+#include "workzone/io/frame_source.hpp"
+#include "workzone/output/event_writer.hpp"
+#include "workzone/output/overlay.hpp"
+#include "workzone/output/timeline_writer.hpp"
+#include "workzone/temporal/temporal_core.hpp"
+
+namespace workzone {
+namespace fs = std::filesystem;
+
+std::string RunSummary::one_line() const {
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "%lld frames (%.1f s of input) in %.2f s = %.1f fps | OUTSIDE %.1f s, APPROACHING %.1f s, "
+                "INSIDE %.1f s, "
+                "EXITING %.1f s | %d transitions | detector %s, verifier %s",
+                static_cast<long long>(frames), seconds_media, seconds_wall, fps(), seconds_in_state[0],
+                seconds_in_state[1], seconds_in_state[2], seconds_in_state[3], transitions, detector.c_str(),
+                verifier.c_str());
+  return buf;
+}
+
+namespace {
+
+nlohmann::json summary_json(const RunSummary& s, const std::optional<std::string>& error) {
+  nlohmann::json j = {{"input", s.input_description},
+                      {"detector", s.detector},
+                      {"verifier", s.verifier},
+                      {"frames", s.frames},
+                      {"seconds_wall", s.seconds_wall},
+                      {"seconds_media", s.seconds_media},
+                      {"fps", s.fps()},
+                      {"transitions", s.transitions},
+                      {"seconds_in_state",
+                       {{"OUTSIDE", s.seconds_in_state[0]},
+                        {"APPROACHING", s.seconds_in_state[1]},
+                        {"INSIDE", s.seconds_in_state[2]},
+                        {"EXITING", s.seconds_in_state[3]}}}};
+  j["complete"] = !error.has_value();
+  if (error) j["error"] = *error;
+  return j;
+}
+
+/// Where frames and their perception come from: live detection on a source, or a replayed trace
+/// (optionally aligned with the video it was recorded on, for the overlay).
+class PerceptionFeed {
+ public:
+  std::unique_ptr<FrameSource> source;
+  std::optional<PerceptionReader> replay;
+  std::unique_ptr<Detector> detector;
+  int stride = 1;
+
+  /// Next processed frame (image may be empty when replaying without video); nullopt at the end.
+  Result<std::optional<std::pair<FramePerception, cv::Mat>>> next() {
+    using Out = std::optional<std::pair<FramePerception, cv::Mat>>;
+    if (!replay) {
+      auto frame = source->next();
+      if (!frame) return tl::unexpected(frame.error());
+      if (!*frame) return Out();
+      auto dets = detector->detect((*frame)->image);
+      if (!dets) return fail("frame " + std::to_string((*frame)->index) + ": " + dets.error().message);
+      FramePerception p{(*frame)->index, (*frame)->time_sec, std::move(*dets), std::nullopt};
+      return Out(std::in_place, std::move(p), std::move((*frame)->image));
+    }
+    while (true) {
+      auto rec = replay->next();
+      if (!rec) return tl::unexpected(rec.error());
+      if (!*rec) return Out();
+      FramePerception p = std::move(**rec);
+      if (p.frame <= last_frame_)
+        return fail(replay->path() + ": frame " + std::to_string(p.frame) +
+                    " does not increase (after frame " + std::to_string(last_frame_) + ")");
+      last_frame_ = p.frame;
+      if (p.frame % stride != 0) continue;
+      cv::Mat image;
+      if (source) {
+        // Advance the video to the record's frame; the video's timestamps win over the file's.
+        while (true) {
+          auto frame = source->next();
+          if (!frame) return tl::unexpected(frame.error());
+          if (!*frame)
+            return fail(replay->path() + ": perception has frame " + std::to_string(p.frame) +
+                        " but the video " + source->info().path + " ends before it");
+          if ((*frame)->index == p.frame) {
+            p.time_sec = (*frame)->time_sec;
+            image = std::move((*frame)->image);
+            break;
+          }
+        }
+      }
+      return Out(std::in_place, std::move(p), std::move(image));
+    }
+  }
+
+ private:
+  std::int64_t last_frame_ = -1;
+};
+
+}  // namespace
+
+Result<RunSummary> run_pipeline(const Config& config, const RunOptions& options,
+                                const ProgressCallback& progress) {
+  if (options.input.empty() && options.replay_perception.empty())
+    return fail("nothing to run: give an input (video, folder, camera, pipeline) or --replay-perception");
+  if (options.overlay && options.input.empty()) return fail("--overlay needs the video (--input) to draw on");
+  if (options.stride < 1) return fail("--stride must be >= 1");
+  if (options.out_dir.empty()) return fail("no output directory given");
+  std::error_code ec;
+  fs::create_directories(options.out_dir, ec);
+  if (ec) return fail(options.out_dir + ": cannot create output directory: " + ec.message());
+
+  RunSummary summary;
+  PerceptionFeed feed;
+  feed.stride = options.stride;
+  std::int64_t total = -1;
+  if (!options.input.empty()) {
+    SourceOptions so;
+    so.stride = options.replay_perception.empty() ? options.stride : 1;
+    so.folder_fps = options.folder_fps;
+    auto source = open_source(options.input, so);
+    if (!source) return tl::unexpected(source.error());
+    feed.source = std::move(*source);
+    summary.input_description = feed.source->info().description;
+    const auto count = feed.source->info().frame_count;
+    if (count > 0) total = (count + options.stride - 1) / options.stride;
+  }
+  if (!options.replay_perception.empty()) {
+    auto reader = PerceptionReader::open(options.replay_perception);
+    if (!reader) return tl::unexpected(reader.error());
+    feed.replay = std::move(*reader);
+    summary.detector = "replay:" + fs::path(options.replay_perception).filename().string();
+    if (summary.input_description.empty())
+      summary.input_description = "perception trace " + options.replay_perception;
+  } else {
+    auto detector = make_detector(config);
+    if (!detector) return tl::unexpected(detector.error());
+    feed.detector = std::move(*detector);
+    summary.detector = feed.detector->name();
+  }
+  if (options.max_frames) total = total < 0 ? *options.max_frames : std::min(total, *options.max_frames);
+
+  const fs::path out = options.out_dir;
+  auto timeline = TimelineWriter::create((out / "timeline.csv").string());
+  if (!timeline) return tl::unexpected(timeline.error());
+  auto events = EventWriter::create((out / "events.jsonl").string());
+  if (!events) return tl::unexpected(events.error());
+  std::optional<PerceptionWriter> perception_out;
+  if (!feed.replay || !options.save_perception.empty()) {
+    const std::string path =
+        options.save_perception.empty() ? (out / "perception.jsonl").string() : options.save_perception;
+    auto w = PerceptionWriter::create(path);
+    if (!w) return tl::unexpected(w.error());
+    perception_out = std::move(*w);
+  }
+  {
+    std::ofstream cfg(out / "config.yaml");
+    cfg << config_to_yaml(config);
+  }
+
+  TemporalCore core(config.temporal);
+  std::optional<OverlayRenderer> renderer;
+  std::optional<OverlayVideoWriter> video_out;
+  if (options.overlay) {
+    renderer.emplace(OverlayConfig{}, config.temporal.state_machine, core.scorer());
+    const double fps = feed.source->info().fps > 0 ? feed.source->info().fps / options.stride : 30.0;
+    video_out.emplace((out / "overlay.mp4").string(), fps);
+  }
+
+  const auto write_summary = [&](const std::optional<std::string>& error) {
+    std::ofstream s(out / "summary.json");
+    s << summary_json(summary, error).dump(2) << '\n';
+  };
+  const auto started = std::chrono::steady_clock::now();
+  const auto finish = [&](const std::optional<std::string>& error) {
+    summary.seconds_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    write_summary(error);
+  };
+
+  std::optional<double> first_time, last_time;
+  ZoneState last_state = ZoneState::kOutside;
+  while (!options.max_frames || summary.frames < *options.max_frames) {
+    auto item = feed.next();
+    if (!item) {
+      finish(item.error().message);
+      return tl::unexpected(item.error());
+    }
+    if (!*item) break;
+    auto& [perception, image] = **item;
+    const TemporalOutput row = core.step(perception);
+    if (last_time) summary.seconds_in_state[static_cast<int>(last_state)] += row.time_sec - *last_time;
+    if (!first_time) first_time = row.time_sec;
+    last_time = row.time_sec;
+    last_state = row.state;
+    if (row.transition) ++summary.transitions;
+
+    Status st = timeline->write(row, perception.detections.size());
+    if (st && row.transition) st = events->write_transition(row);
+    if (st && perception_out) st = perception_out->write(perception);
+    if (st && renderer && !image.empty())
+      st = video_out->write(renderer->render(image, perception.detections, row, {}));
+    if (!st) {
+      finish(st.error().message);
+      return tl::unexpected(st.error());
+    }
+    ++summary.frames;
+    if (progress && (summary.frames % 16 == 0)) progress({summary.frames, total});
+  }
+  if (first_time && last_time) summary.seconds_media = *last_time - *first_time;
+  if (progress) progress({summary.frames, summary.frames});
+  finish(std::nullopt);
+  if (summary.frames == 0) return fail("no frames were processed from " + summary.input_description);
+  return summary;
+}
+
+}  // namespace workzone

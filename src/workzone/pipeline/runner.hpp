@@ -1,0 +1,51 @@
+#pragma once
+// The per-frame loop: source -> detector (or replayed perception) -> temporal core -> outputs.
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "workzone/config/config.hpp"
+#include "workzone/core/result.hpp"
+
+namespace workzone {
+
+struct RunOptions {
+  std::string input;  // video, image folder, camera or GStreamer pipeline; may be empty with replay
+  std::string replay_perception;  // JSONL trace to replay instead of running the detector
+  std::string save_perception;    // where to write the perception trace ("" = out_dir/perception.jsonl)
+  std::string out_dir;
+  int stride = 1;                          // process every k-th frame (replay: records whose frame % k == 0)
+  double folder_fps = 30.0;                // timestamps for image folders
+  bool overlay = false;                    // write overlay.mp4
+  std::optional<std::int64_t> max_frames;  // stop after this many processed frames
+};
+
+struct RunSummary {
+  std::string input_description;
+  std::string detector;  // which detector ran ("replay:<file>" when replaying)
+  std::string verifier = "none";
+  std::int64_t frames = 0;  // processed frames
+  double seconds_wall = 0.0;
+  double seconds_media = 0.0;                // first to last processed frame time
+  std::array<double, 4> seconds_in_state{};  // by ZoneState, media time
+  int transitions = 0;
+  double fps() const { return seconds_wall > 0 ? static_cast<double>(frames) / seconds_wall : 0.0; }
+  std::string one_line() const;
+};
+
+struct RunProgress {
+  std::int64_t frames_done = 0;
+  std::int64_t frames_total = -1;  // -1 when unknown (live sources)
+};
+
+using ProgressCallback = std::function<void(const RunProgress&)>;
+
+/// Runs the pipeline, writing timeline.csv, events.jsonl, perception.jsonl, summary.json and optionally
+/// overlay.mp4 into out_dir as it goes (flushed per frame/event). On an error mid-run, everything written so
+/// far is kept and the error is returned.
+Result<RunSummary> run_pipeline(const Config& config, const RunOptions& options,
+                                const ProgressCallback& progress = {});
+
+}  // namespace workzone
