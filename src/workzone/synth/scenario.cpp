@@ -145,6 +145,19 @@ void add_zone(Scenario& s, Random& rng, const ZoneSpec& spec, int zone) {
     w.variant = rng.bits();
     objs.push_back(w);
   }
+  if (spec.in_zone_sign_spacing_m > 0.0) {
+    static constexpr const char* kInZoneTexts[] = {"WORKERS", "LEFT LANE\nCLOSED"};
+    int i = 0;
+    for (double z = taper_end + spec.in_zone_sign_spacing_m * 0.5; z < work_end;
+         z += spec.in_zone_sign_spacing_m) {
+      SceneObject sign = make_object(ObjectKind::kWarningSign, -4.6, z + rng.uniform(-3.0, 3.0));
+      sign.width = sign.height = 1.22;  // 36" sign on a portable stand
+      sign.elevation = 0.35;
+      sign.text = kInZoneTexts[i++ % 2];
+      sign.zone = zone;
+      objs.push_back(sign);
+    }
+  }
   if (spec.end_sign_after_m > 0.0) {
     SceneObject e = make_object(ObjectKind::kEndSign, kRightSignX, term_end + spec.end_sign_after_m);
     e.zone = zone;
@@ -262,6 +275,8 @@ Result<ScenarioConfig> scenario_preset(const std::string& name, std::uint32_t se
     z.end_sign_after_m = 25.0;
     z.device_spacing_m = 10.0;
     z.workers = 2;
+    z.vehicles = 1;
+    z.in_zone_sign_spacing_m = 40.0;
     c.zones = {z};
     return c;
   }
@@ -325,6 +340,7 @@ nlohmann::json scenario_to_json(const Scenario& s) {
                      {"device_spacing_m", z.device_spacing_m},
                      {"workers", z.workers},
                      {"vehicles", z.vehicles},
+                     {"in_zone_sign_spacing_m", z.in_zone_sign_spacing_m},
                      {"arrow_board", z.arrow_board},
                      {"barricade", z.barricade}});
   }

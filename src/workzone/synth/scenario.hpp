@@ -72,8 +72,11 @@ struct ZoneSpec {
   double termination_m = 30.0;     // taper re-opening the lane
   double end_sign_after_m = 50.0;  // END ROAD WORK sign this far after the last device; <= 0: no sign
   double device_spacing_m = 12.0;  // along the work area; the tapers use half of it
-  int workers = 3;
-  int vehicles = 1;
+  int workers = 4;
+  int vehicles = 2;
+  // Portable diamond signs ("WORKERS", "LEFT LANE CLOSED") on stands in the closed lane, this far apart;
+  // 0 = none. Activity areas repeat signage like this, and without it the signage cue vanishes inside.
+  double in_zone_sign_spacing_m = 60.0;
   bool arrow_board = true;
   bool barricade = true;
 };

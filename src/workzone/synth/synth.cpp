@@ -128,15 +128,18 @@ TraceGenerator::TraceGenerator(const Scenario& scenario, const Camera& camera, c
 std::vector<Detection> TraceGenerator::clean_detections(double t) const {
   std::vector<Detection> out;
   const double z = camera_z_at(scenario_, t);
+  const double px = camera_.height / 540.0;
   for (const SceneObject& o : scenario_.objects) {
     if (o.class_name.empty()) continue;
     const auto full = label_box(camera_, o, z, t);
     if (!full || full->area() <= 0.0) continue;
     const cv::Rect2d vis = clip_to_frame(*full, camera_);
-    if (vis.height < trace_.min_box_px || vis.area() < trace_.min_visible_fraction * full->area()) continue;
+    if (vis.height < trace_.min_box_px * px || vis.area() < trace_.min_visible_fraction * full->area())
+      continue;
     Detection d;
     d.class_name = o.class_name;
-    d.score = static_cast<float>(trace_.score_max * (1.0 - std::exp(-full->height / trace_.score_size_px)));
+    d.score =
+        static_cast<float>(trace_.score_max * (1.0 - std::exp(-full->height / (trace_.score_size_px * px))));
     d.box = cv::Rect2f(static_cast<float>(vis.x), static_cast<float>(vis.y), static_cast<float>(vis.width),
                        static_cast<float>(vis.height));
     out.push_back(std::move(d));

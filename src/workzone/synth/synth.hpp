@@ -29,12 +29,14 @@ struct GroundTruthConfig {
 
 /// How the rendered boxes become detections.
 struct TraceConfig {
-  double min_box_px = 4.0;            // boxes shorter than this are below any detector's resolution
+  // Pixel sizes are for 540 rows and scale with the frame height, so a clip means the same at any size.
+  // A 640-input YOLO sees a 960x540 frame at 2/3 scale; below ~8 px it reports next to nothing.
+  double min_box_px = 8.0;
   double min_visible_fraction = 0.3;  // objects cut by the frame border more than this are not reported
   // Score grows with apparent height h (px): score_max * (1 - exp(-h / score_size_px)), so far objects
-  // score low like a real detector's (h = 25 px -> 0.58, 60 px -> 0.84).
-  double score_max = 0.92;
-  double score_size_px = 25.0;
+  // score low like a real detector's (h = 10 px -> 0.40, 20 px -> 0.65, 50 px -> 0.90).
+  double score_max = 0.95;
+  double score_size_px = 18.0;
 };
 
 /// Detector imperfections. All zero gives the clean trace (the rendered boxes with size-based scores).
