@@ -24,6 +24,8 @@ void add_synth_command(CLI::App& app) {
     bool clean = false;
     bool no_video = false;
     int snapshots = 0;
+    double sensor_noise = 3.0;
+    int jpeg_quality = 0;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--out", o->out,
@@ -42,6 +44,11 @@ void add_synth_command(CLI::App& app) {
   cmd->add_option("--noise-jitter", o->jitter, "Std of score noise")->capture_default_str();
   cmd->add_flag("--clean", o->clean, "No trace noise: the rendered boxes with size-based scores");
   cmd->add_flag("--no-video", o->no_video, "Write trace, ground truth and scenario only (fast)");
+  cmd->add_option("--sensor-noise", o->sensor_noise, "Pixel noise std in grey levels (0 = off)")
+      ->capture_default_str();
+  cmd->add_option("--jpeg-quality", o->jpeg_quality,
+                  "Round-trip frames through JPEG at this quality (0 = off)")
+      ->check(CLI::Range(0, 100));
   cmd->add_option("--snapshots", o->snapshots, "Also write every k-th frame as PNG (0 = none)");
   cmd->callback([o] {
     auto scenario = synth::scenario_preset(o->scenario, o->seed);
@@ -58,6 +65,8 @@ void add_synth_command(CLI::App& app) {
     config.fps = o->fps;
     config.write_video = !o->no_video;
     config.snapshot_every = o->snapshots;
+    config.render.noise_std = o->sensor_noise;
+    config.render.jpeg_quality = o->jpeg_quality;
     config.noise.miss = o->miss;
     config.noise.false_positives = o->fp;
     config.noise.jitter = o->jitter;

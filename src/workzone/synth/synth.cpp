@@ -198,6 +198,10 @@ Status validate(const SynthConfig& c) {
   if (!(c.scenario.duration_s > 0.0 && c.scenario.duration_s <= 7200.0))
     return fail("synth: --duration must be in (0, 7200] seconds");
   if (!(c.scenario.speed_mps > 0.0)) return fail("synth: speed must be positive");
+  if (!(c.render.noise_std >= 0.0 && c.render.noise_std <= 64.0))
+    return fail("synth: --sensor-noise must be in [0, 64]");
+  if (c.render.jpeg_quality < 0 || c.render.jpeg_quality > 100)
+    return fail("synth: --jpeg-quality must be in [0, 100]");
   const NoiseConfig& n = c.noise;
   if (!(n.miss >= 0.0 && n.miss <= 1.0)) return fail("synth: --noise-miss must be a probability in [0, 1]");
   if (!(n.false_positives >= 0.0 && n.false_positives <= 50.0))
