@@ -264,9 +264,11 @@ Result<ScenarioConfig> scenario_preset(const std::string& name, std::uint32_t se
     return c;
   }
   if (name == "short") {
-    c.duration_s = 18.0;
+    // Far devices (the work vehicle) are detectable from ~270 m, so the zone starts late enough for a few
+    // seconds of clean OUTSIDE before the first sign.
+    c.duration_s = 20.0;
     ZoneSpec z;
-    z.start_m = 200.0;
+    z.start_m = 250.0;
     z.warning_span_m = 60.0;
     z.warning_signs = 2;
     z.taper_m = 25.0;

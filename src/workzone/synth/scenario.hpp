@@ -106,7 +106,7 @@ struct Scenario {
   double route_length_m() const { return config.speed_mps * config.duration_s; }
 };
 
-/// Named presets: default (40 s, one zone), short (18 s, compact zone), no-workzone (40 s), two-zones (75 s).
+/// Named presets: default (40 s, one zone), short (20 s, compact zone), no-workzone (40 s), two-zones (75 s).
 Result<ScenarioConfig> scenario_preset(const std::string& name, std::uint32_t seed);
 const std::vector<std::string>& scenario_preset_names();
 
