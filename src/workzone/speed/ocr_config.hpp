@@ -1,0 +1,49 @@
+#pragma once
+#include <string>
+#include <type_traits>
+
+namespace workzone {
+
+struct OcrConfig {
+  // Folder holding the PP-OCR files; empty = the models installed by scripts/setup.sh (.deps/models/ppocr).
+  std::string model_dir;
+  std::string det_model = "ch_PP-OCRv4_det_infer.onnx";
+  std::string rec_model = "ch_PP-OCRv4_rec_infer.onnx";
+  std::string keys = "ppocr_keys_v1.txt";
+  // Detection input long side (multiples of 32). 960 is PaddleOCR's default; 640 is ~2.5x faster but loses
+  // signs under ~25 px text height in a 1280-wide frame.
+  int det_max_side = 960;
+  // DB binarisation threshold on the probability map (PaddleOCR: 0.3).
+  double det_threshold = 0.3;
+  // Boxes whose mean probability is below this are dropped (PaddleOCR: 0.5 for v4; 0.6 in older docs).
+  double det_box_threshold = 0.5;
+  // DB boxes are shrunk text kernels; unclip distance = area * ratio / perimeter. Larger includes more
+  // margin, which helps tight glyphs but merges neighbouring lines.
+  double det_unclip_ratio = 1.5;
+  // Recognition input height is fixed by the model; width is dynamic, at least rec_min_width (the width
+  // PP-OCR was trained with padding to) and at most rec_max_width (longer lines are squeezed).
+  int rec_min_width = 320;
+  int rec_max_width = 1600;
+  // Crop-scaling: crops shorter than this are upscaled (cubic) before detection, so that 10-20 px digits on
+  // a distant sign reach a size the detector was trained on.
+  int crop_min_height = 256;
+  int threads = 1;  // ONNX Runtime intra-op threads per session
+};
+
+template <typename V, typename C>
+void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, OcrConfig> {
+  v.text("model_dir", c.model_dir);
+  v.text("det_model", c.det_model);
+  v.text("rec_model", c.rec_model);
+  v.text("keys", c.keys);
+  v.integer("det_max_side", c.det_max_side, 32, 4096);
+  v.number("det_threshold", c.det_threshold, 0.0, 1.0);
+  v.number("det_box_threshold", c.det_box_threshold, 0.0, 1.0);
+  v.number("det_unclip_ratio", c.det_unclip_ratio, 0.0, 10.0);
+  v.integer("rec_min_width", c.rec_min_width, 16, 4096);
+  v.integer("rec_max_width", c.rec_max_width, 16, 8192);
+  v.integer("crop_min_height", c.crop_min_height, 0, 2048);
+  v.integer("threads", c.threads, 1, 64);
+}
+
+}  // namespace workzone

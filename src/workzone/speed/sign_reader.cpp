@@ -1,0 +1,171 @@
+#include "workzone/speed/sign_reader.hpp"
+
+#include <algorithm>
+#include <numeric>
+
+#include <opencv2/imgproc.hpp>
+
+namespace workzone {
+namespace {
+
+SignReading make_reading(std::vector<TextLine> lines, const TextContext& context) {
+  SignReading r;
+  float weight = 0;
+  float sum = 0;
+  for (const auto& l : lines) {
+    if (!r.text.empty()) r.text += ' ';
+    r.text += l.text.text;
+    const auto n = static_cast<float>(std::max<std::size_t>(1, l.text.char_confidences.size()));
+    sum += l.text.confidence * n;
+    weight += n;
+    r.box = r.box.area() > 0 ? (r.box | l.box.bounds()) : l.box.bounds();
+  }
+  r.confidence = weight > 0 ? sum / weight : 0.0F;
+  r.lines = std::move(lines);
+  r.parsed = parse_speed_text(r.text, context);
+  r.colour = context.colour;
+  return r;
+}
+
+bool has_value(const SignReading& r) { return r.parsed.value_mph.has_value(); }
+
+}  // namespace
+
+SignColour estimate_sign_colour(const cv::Mat& bgr) {
+  if (bgr.empty()) return SignColour::kUnknown;
+  cv::Mat hsv;
+  cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
+  int white = 0, yellow = 0, orange = 0, dark = 0, total = 0;
+  for (int y = 0; y < hsv.rows; ++y) {
+    const auto* p = hsv.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < hsv.cols; ++x) {
+      const int h = p[x][0], s = p[x][1], v = p[x][2];
+      ++total;
+      if (v < 70) {
+        ++dark;
+      } else if (s < 70 && v > 120) {
+        ++white;
+      } else if (s > 90 && h >= 18 && h <= 35) {
+        ++yellow;
+      } else if (s > 110 && h >= 4 && h < 18) {
+        ++orange;
+      }
+    }
+  }
+  if (total == 0) return SignColour::kUnknown;
+  const int best = std::max({white, yellow, orange});
+  // Text and the border are dark, so a light sign still shows a majority of its background colour among
+  // the light pixels; a board that is mostly dark is an LED board.
+  if (dark > total * 6 / 10) return SignColour::kDark;
+  if (best < total / 4) return SignColour::kUnknown;
+  if (best == white) return SignColour::kWhite;
+  return best == yellow ? SignColour::kYellow : SignColour::kOrange;
+}
+
+std::vector<std::vector<std::size_t>> group_sign_lines(const std::vector<TextLine>& lines) {
+  const std::size_t n = lines.size();
+  std::vector<std::size_t> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto root = [&](std::size_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const cv::Rect2f a = lines[i].box.bounds();
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const cv::Rect2f b = lines[j].box.bounds();
+      const float overlap = std::min(a.x + a.width, b.x + b.width) - std::max(a.x, b.x);
+      const float gap = std::max(a.y, b.y) - std::min(a.y + a.height, b.y + b.height);
+      const float hmax = std::max(a.height, b.height);
+      const float hmin = std::min(a.height, b.height);
+      // R2-1 numerals are about twice the height of SPEED LIMIT, so the size ratio is generous.
+      if (overlap > 0.3F * std::min(a.width, b.width) && gap < 1.2F * hmax && hmax < 3.5F * hmin)
+        parent[root(i)] = root(j);
+    }
+  }
+  std::vector<std::vector<std::size_t>> groups;
+  std::vector<int> index(n, -1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t r = root(i);
+    if (index[r] < 0) {
+      index[r] = static_cast<int>(groups.size());
+      groups.emplace_back();
+    }
+    groups[static_cast<std::size_t>(index[r])].push_back(i);
+  }
+  return groups;
+}
+
+PreparedCrop prepare_crop(const cv::Mat& bgr, int min_height) {
+  PreparedCrop out;
+  out.image = bgr;
+  if (min_height > 0 && bgr.rows < min_height) {
+    out.scale = static_cast<double>(min_height) / bgr.rows;
+    cv::resize(bgr, out.image, cv::Size(), out.scale, out.scale, cv::INTER_CUBIC);
+  }
+  out.pad = std::max(8, out.image.rows / 10);
+  cv::copyMakeBorder(out.image, out.image, out.pad, out.pad, out.pad, out.pad, cv::BORDER_REPLICATE);
+  return out;
+}
+
+Result<SignReading> SignReader::read_crop(const cv::Mat& bgr, SignKind kind, SignColour colour) {
+  if (bgr.empty()) return fail("empty sign crop");
+  if (colour == SignColour::kUnknown) colour = estimate_sign_colour(bgr);
+  const TextContext context{colour, kind, false};
+  const PreparedCrop input = prepare_crop(bgr, config_.crop_min_height);
+  auto lines = ocr_.read(input.image);
+  if (!lines) return tl::unexpected(lines.error());
+  for (auto& line : *lines) {
+    for (auto& c : line.box.corners) {
+      c.x = static_cast<float>((c.x - input.pad) / input.scale);
+      c.y = static_cast<float>((c.y - input.pad) / input.scale);
+    }
+  }
+  SignReading reading = make_reading(std::move(*lines), context);
+  if (kind != SignKind::kR2_1 || has_value(reading)) return reading;
+
+  // The numeral fills the lower half of an R2-1; reading it as one line avoids detector misses on worn or
+  // tiny signs.
+  const cv::Rect numeral(cvRound(bgr.cols * 0.08), cvRound(bgr.rows * 0.42), cvRound(bgr.cols * 0.84),
+                         cvRound(bgr.rows * 0.50));
+  cv::Mat part = bgr(numeral & cv::Rect(0, 0, bgr.cols, bgr.rows));
+  auto text = ocr_.recognizer().recognize(part);
+  if (!text) return tl::unexpected(text.error());
+  TextBox box;
+  box.corners = {cv::Point2f(numeral.tl()),
+                 cv::Point2f(static_cast<float>(numeral.br().x), static_cast<float>(numeral.y)),
+                 cv::Point2f(numeral.br()),
+                 cv::Point2f(static_cast<float>(numeral.x), static_cast<float>(numeral.br().y))};
+  box.score = 1.0F;
+  SignReading retry = make_reading({TextLine{box, std::move(*text)}}, context);
+  return has_value(retry) ? retry : reading;
+}
+
+Result<std::vector<SignReading>> SignReader::read_frame(const cv::Mat& bgr) {
+  if (bgr.empty()) return fail("empty image");
+  auto lines = ocr_.read(bgr);
+  if (!lines) return tl::unexpected(lines.error());
+  std::vector<SignReading> out;
+  const cv::Rect frame(0, 0, bgr.cols, bgr.rows);
+  for (const auto& group : group_sign_lines(*lines)) {
+    std::vector<TextLine> members;
+    cv::Rect2f bounds;
+    for (std::size_t i : group) {
+      members.push_back((*lines)[i]);
+      bounds = bounds.area() > 0 ? (bounds | (*lines)[i].box.bounds()) : (*lines)[i].box.bounds();
+    }
+    const float margin = 0.25F * bounds.height;
+    const cv::Rect region = cv::Rect(cv::Rect2f(bounds.x - margin, bounds.y - margin,
+                                                bounds.width + 2 * margin, bounds.height + 2 * margin)) &
+                            frame;
+    const SignColour colour = region.area() > 0 ? estimate_sign_colour(bgr(region)) : SignColour::kUnknown;
+    const bool in_band = bounds.y + bounds.height < 0.12F * static_cast<float>(bgr.rows) ||
+                         bounds.y > 0.88F * static_cast<float>(bgr.rows);
+    const bool sign_colour =
+        colour == SignColour::kWhite || colour == SignColour::kYellow || colour == SignColour::kOrange;
+    out.push_back(make_reading(std::move(members), {colour, SignKind::kUnknown, in_band && !sign_colour}));
+  }
+  return out;
+}
+
+}  // namespace workzone

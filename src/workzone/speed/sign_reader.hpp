@@ -1,0 +1,59 @@
+#pragma once
+// Reads signs in still images or crops: OCR lines grouped into signs, each parsed law-aware.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "workzone/core/result.hpp"
+#include "workzone/speed/ocr.hpp"
+#include "workzone/speed/speed_text.hpp"
+
+namespace workzone {
+
+/// One sign's text: its lines in reading order, joined, and the law-aware class.
+struct SignReading {
+  std::vector<TextLine> lines;
+  std::string text;  // lines joined with spaces
+  SpeedText parsed;
+  float confidence = 0.0F;  // mean recognition confidence of the lines, weighted by length
+  cv::Rect2f box;           // in the input image's pixels
+  SignColour colour = SignColour::kUnknown;
+};
+
+/// Dominant background colour of a sign region, ignoring dark (text) pixels: white regulatory, yellow or
+/// orange warning, or dark (LED boards).
+SignColour estimate_sign_colour(const cv::Mat& bgr_region);
+
+/// Groups text lines stacked like the lines of one sign (overlapping columns, small vertical gaps).
+std::vector<std::vector<std::size_t>> group_sign_lines(const std::vector<TextLine>& lines);
+
+struct PreparedCrop {
+  cv::Mat image;
+  double scale = 1.0;  // image pixels per crop pixel
+  int pad = 0;         // border added on every side, in image pixels
+};
+
+/// Crop-scaling before OCR: upscales a small crop so its height reaches `min_height` and pads it by a
+/// replicated border, so text touching the crop edge is still a full DB kernel.
+PreparedCrop prepare_crop(const cv::Mat& bgr, int min_height);
+
+class SignReader {
+ public:
+  explicit SignReader(Ocr& ocr, OcrConfig config) : ocr_(ocr), config_(std::move(config)) {}
+
+  /// A crop of one sign (from the native-resolution frame). For an R2-1 crop a failed read is retried on the
+  /// numeral area alone, since the bare numeral of a white regulatory sign is its limit.
+  Result<SignReading> read_crop(const cv::Mat& bgr, SignKind kind, SignColour colour = SignColour::kUnknown);
+
+  /// A whole photograph or frame: every sign-like text group. Text in the frame's top and bottom bands on a
+  /// non-sign background is flagged as a camera overlay and never yields a limit.
+  Result<std::vector<SignReading>> read_frame(const cv::Mat& bgr);
+
+ private:
+  Ocr& ocr_;
+  OcrConfig config_;
+};
+
+}  // namespace workzone
