@@ -1,0 +1,148 @@
+#include "workzone/speed/sign_tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace workzone {
+namespace {
+
+double iou(const cv::Rect2f& a, const cv::Rect2f& b) {
+  const float inter = (a & b).area();
+  const float uni = a.area() + b.area() - inter;
+  return uni > 0 ? inter / uni : 0.0;
+}
+
+double centre_distance(const cv::Rect2f& a, const cv::Rect2f& b) {
+  const cv::Point2f ca(a.x + a.width / 2, a.y + a.height / 2);
+  const cv::Point2f cb(b.x + b.width / 2, b.y + b.height / 2);
+  return cv::norm(ca - cb) / std::max(1.0F, std::max(a.width, a.height));
+}
+
+LimitSource source_of(SignKind kind) {
+  if (kind == SignKind::kMessageBoard) return LimitSource::kMessageBoard;
+  if (kind == SignKind::kDigitalSign) return LimitSource::kDigitalSign;
+  return LimitSource::kStaticSign;
+}
+
+}  // namespace
+
+const char* to_string(LimitSource source) {
+  switch (source) {
+    case LimitSource::kStaticSign:
+      return "static_sign";
+    case LimitSource::kDigitalSign:
+      return "digital_sign";
+    case LimitSource::kMessageBoard:
+      return "message_board";
+  }
+  return "static_sign";
+}
+
+std::vector<SignDecision> SignTracker::update(std::int64_t frame,
+                                              const std::vector<SignObservation>& observations,
+                                              std::vector<int>* ids) {
+  std::vector<SignDecision> out;
+  std::vector<int> assigned(observations.size(), -1);
+  std::vector<bool> taken(tracks_.size(), false);
+  // Greedy association, best pairs first: IoU when boxes overlap, centre distance otherwise.
+  struct Pair {
+    double cost;
+    std::size_t obs;
+    std::size_t track;
+  };
+  std::vector<Pair> pairs;
+  for (std::size_t o = 0; o < observations.size(); ++o) {
+    for (std::size_t t = 0; t < tracks_.size(); ++t) {
+      const double i = iou(observations[o].box, tracks_[t].box);
+      const double d = centre_distance(observations[o].box, tracks_[t].box);
+      if (i >= config_.iou_gate)
+        pairs.push_back({1.0 - i, o, t});
+      else if (d <= config_.centre_gate)
+        pairs.push_back({1.0 + d, o, t});
+    }
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.cost < b.cost; });
+  for (const auto& p : pairs) {
+    if (assigned[p.obs] >= 0 || taken[p.track]) continue;
+    assigned[p.obs] = static_cast<int>(p.track);
+    taken[p.track] = true;
+  }
+  for (std::size_t o = 0; o < observations.size(); ++o) {
+    const auto& obs = observations[o];
+    if (assigned[o] < 0) {
+      Track t;
+      t.id = next_id_++;
+      t.kind = obs.kind;
+      tracks_.push_back(t);
+      assigned[o] = static_cast<int>(tracks_.size() - 1);
+    }
+    Track& t = tracks_[static_cast<std::size_t>(assigned[o])];
+    t.box = obs.box;
+    t.last_frame = frame;
+    ++t.frames;
+    if (obs.reading) {
+      const SpeedText& r = *obs.reading;
+      t.limit_phrase |= r.limit_phrase;
+      t.advisory_phrase |= r.advisory_phrase;
+      if (r.value_mph) t.votes.push_back({*r.value_mph, r.cls, r.condition, std::max(0.05F, obs.confidence)});
+    }
+    decide(t, frame, out);
+  }
+  if (ids) {
+    ids->clear();
+    for (int a : assigned) ids->push_back(tracks_[static_cast<std::size_t>(a)].id);
+  }
+  std::erase_if(tracks_, [&](const Track& t) { return frame - t.last_frame > config_.max_missed_frames; });
+  return out;
+}
+
+void SignTracker::decide(Track& t, std::int64_t frame, std::vector<SignDecision>& out) const {
+  const bool board = t.kind == SignKind::kMessageBoard;
+  // A bare value on a board or digital sign means a limit only if the same sign showed SPEED LIMIT (another
+  // phase, or the static legend of a digital sign) and never an advisory phrase.
+  auto effective = [&](const Vote& v) {
+    if (v.cls != ReadingClass::kValueOnly) return v.cls;
+    if (t.kind != SignKind::kMessageBoard && t.kind != SignKind::kDigitalSign) return ReadingClass::kNone;
+    if (t.advisory_phrase) return ReadingClass::kAdvisory;
+    return t.limit_phrase ? ReadingClass::kRegulatory : ReadingClass::kNone;
+  };
+  std::map<std::pair<ReadingClass, int>, double> score;
+  std::map<std::pair<ReadingClass, int>, std::string> condition;
+  double total = 0;
+  int counted = 0;
+  for (const auto& v : t.votes) {
+    const ReadingClass cls = effective(v);
+    if (cls == ReadingClass::kNone || cls == ReadingClass::kZoneCue) continue;
+    const double w = board ? static_cast<double>(v.weight) : 1.0;
+    score[{cls, v.value}] += w;
+    condition[{cls, v.value}] = v.condition;
+    total += w;
+    ++counted;
+  }
+  if (score.empty()) return;
+  const auto best = std::max_element(score.begin(), score.end(),
+                                     [](const auto& a, const auto& b) { return a.second < b.second; });
+  const double share = best->second / total;
+  bool accept = false;
+  std::string reason;
+  if (board) {
+    accept = total >= config_.board_min_weight && share >= config_.board_min_dominance;
+    reason = "message-board vote weight " + std::to_string(total).substr(0, 4) + ", share " +
+             std::to_string(share).substr(0, 4);
+  } else {
+    accept = t.frames >= config_.min_track_frames &&
+             static_cast<int>(std::lround(best->second)) >= config_.min_readings &&
+             share >= config_.min_agreement;
+    reason = std::string(to_string(source_of(t.kind))) + " tracked " + std::to_string(t.frames) +
+             " frames, " + std::to_string(std::lround(best->second)) + "/" + std::to_string(counted) +
+             " readings agree";
+  }
+  if (!accept) return;
+  const auto [cls, value] = best->first;
+  auto it = t.decided.find(cls);
+  if (it != t.decided.end() && it->second == value) return;
+  t.decided[cls] = value;
+  out.push_back({t.id, cls, value, condition[best->first], source_of(t.kind), share, frame, reason});
+}
+
+}  // namespace workzone

@@ -1,0 +1,74 @@
+#pragma once
+// Temporal confirmation of sign readings: one track per physical sign, a decision per track.
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "workzone/speed/speed_config.hpp"
+#include "workzone/speed/speed_text.hpp"
+
+namespace workzone {
+
+enum class LimitSource { kStaticSign, kDigitalSign, kMessageBoard };
+const char* to_string(LimitSource source);
+
+/// A sign candidate in one frame (from the detector every frame), with a reading when OCR ran on it.
+struct SignObservation {
+  cv::Rect2f box;
+  SignKind kind = SignKind::kStaticSign;
+  std::optional<SpeedText> reading;
+  float confidence = 0.0F;  // OCR confidence of the reading
+};
+
+/// A track's confirmed meaning, emitted once per track and class.
+struct SignDecision {
+  int track_id = 0;
+  ReadingClass cls = ReadingClass::kNone;
+  int value_mph = 0;
+  std::string condition;
+  LimitSource source = LimitSource::kStaticSign;
+  double confidence = 0.0;  // agreement (static) or dominance (board)
+  std::int64_t frame = 0;
+  std::string reason;
+};
+
+class SignTracker {
+ public:
+  explicit SignTracker(SpeedConfirmConfig config) : config_(config) {}
+
+  /// Associates this frame's observations with tracks (greedy by IoU, then centre distance) and returns
+  /// the decisions that became confirmed in this frame. `ids`, when given, receives each observation's track.
+  std::vector<SignDecision> update(std::int64_t frame, const std::vector<SignObservation>& observations,
+                                   std::vector<int>* ids = nullptr);
+  std::size_t track_count() const { return tracks_.size(); }
+  void clear() { tracks_.clear(); }
+
+ private:
+  struct Vote {
+    int value = 0;
+    ReadingClass cls = ReadingClass::kNone;
+    std::string condition;
+    float weight = 0.0F;
+  };
+  struct Track {
+    int id = 0;
+    cv::Rect2f box;
+    SignKind kind = SignKind::kStaticSign;
+    int frames = 0;
+    std::int64_t last_frame = 0;
+    std::vector<Vote> votes;
+    bool limit_phrase = false;  // a board phase said SPEED LIMIT
+    bool advisory_phrase = false;
+    std::map<ReadingClass, int> decided;  // value already emitted per class
+  };
+  void decide(Track& t, std::int64_t frame, std::vector<SignDecision>& out) const;
+
+  SpeedConfirmConfig config_;
+  std::vector<Track> tracks_;
+  int next_id_ = 1;
+};
+
+}  // namespace workzone

@@ -1,0 +1,35 @@
+#pragma once
+#include <type_traits>
+
+namespace workzone {
+
+struct SpeedConfirmConfig {
+  // A static or digital sign's limit is accepted once the sign was tracked this many frames and one value
+  // holds min_agreement of its readings (the paper's 15 frames / 80%). Fewer frames confirm faster at
+  // 65 mph (a sign is legible ~30-70 frames) but let a single misread through more often.
+  int min_track_frames = 15;
+  double min_agreement = 0.80;
+  int min_readings = 2;  // OCR runs at ~2-5 Hz, so one sign yields a handful of readings
+  // Message boards: confidence-weighted vote over frames and phases (reference: 1.2 and 0.55).
+  double board_min_weight = 1.2;
+  double board_min_dominance = 0.55;
+  // Association: a detection continues a track when IoU >= this, or its centre lies within
+  // centre_gate x the track's size (signs grow quickly as the car approaches).
+  double iou_gate = 0.3;
+  double centre_gate = 0.75;
+  int max_missed_frames = 30;  // a track unseen this long is dropped
+};
+
+template <typename V, typename C>
+void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, SpeedConfirmConfig> {
+  v.integer("min_track_frames", c.min_track_frames, 1, 1000);
+  v.number("min_agreement", c.min_agreement, 0.5, 1.0);
+  v.integer("min_readings", c.min_readings, 1, 100);
+  v.number("board_min_weight", c.board_min_weight, 0.0, 100.0);
+  v.number("board_min_dominance", c.board_min_dominance, 0.5, 1.0);
+  v.number("iou_gate", c.iou_gate, 0.0, 1.0);
+  v.number("centre_gate", c.centre_gate, 0.0, 10.0);
+  v.integer("max_missed_frames", c.max_missed_frames, 1, 10000);
+}
+
+}  // namespace workzone

@@ -1,0 +1,118 @@
+#include <filesystem>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "workzone/speed/led_reconstruct.hpp"
+#include "workzone/speed/ocr.hpp"
+
+namespace workzone {
+namespace {
+
+// Amber dot-matrix text: every lit pixel of a small Hershey bitmap becomes an LED dot.
+cv::Mat led_board(const std::string& text) {
+  int base = 0;
+  const cv::Size size = cv::getTextSize(text, cv::FONT_HERSHEY_PLAIN, 1.0, 1, &base);
+  cv::Mat bitmap = cv::Mat::zeros(size.height + base + 4, size.width + 4, CV_8U);
+  cv::putText(bitmap, text, cv::Point(2, size.height + 2), cv::FONT_HERSHEY_PLAIN, 1.0, cv::Scalar(255), 1);
+  const int pitch = 6;
+  cv::Mat board(bitmap.rows * pitch + 24, bitmap.cols * pitch + 24, CV_8UC3, cv::Scalar(15, 15, 15));
+  for (int y = 0; y < bitmap.rows; ++y)
+    for (int x = 0; x < bitmap.cols; ++x)
+      if (bitmap.at<uchar>(y, x) > 0)
+        cv::circle(board, cv::Point(12 + x * pitch + pitch / 2, 12 + y * pitch + pitch / 2), 2,
+                   cv::Scalar(0, 170, 255), cv::FILLED, cv::LINE_AA);
+  return board;
+}
+
+// PWM + rolling shutter: the LEDs are off for a band of rows whose phase moves from frame to frame; the
+// camera also jitters by a few pixels.
+std::vector<cv::Mat> flicker_frames(const cv::Mat& board, int n, std::mt19937& rng) {
+  std::vector<cv::Mat> frames;
+  std::uniform_real_distribution<double> phase(0.0, 1.0);
+  std::uniform_int_distribution<int> jitter(-3, 3);
+  const double period = board.rows * 0.6;
+  for (int i = 0; i < n; ++i) {
+    cv::Mat f = board.clone();
+    const double p = phase(rng) * period;
+    for (int y = 0; y < f.rows; ++y) {
+      const double t = std::fmod(y + p, period) / period;
+      if (t < 0.45) f.row(y).setTo(cv::Scalar(15, 15, 15));  // LEDs off during these rows' exposure
+    }
+    const cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0, jitter(rng), 0, 1, jitter(rng));
+    cv::warpAffine(f, f, m, f.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    frames.push_back(f);
+  }
+  return frames;
+}
+
+std::string compact(const std::string& s) {
+  std::string out;
+  for (char c : s)
+    if (c != ' ') out += c;
+  return out;
+}
+
+TEST(Led, MaxPoolingRestoresDarkRows) {
+  const cv::Mat board = led_board("45");
+  std::mt19937 rng(3);
+  const auto frames = flicker_frames(board, 5, rng);
+  const cv::Mat pooled = pool_crops(align_crops(frames), LedPooling::kMax);
+  auto lit = [](const cv::Mat& m) {
+    cv::Mat channels[3];
+    cv::split(m, channels);
+    return cv::countNonZero(channels[2] > 100);
+  };
+  EXPECT_GT(lit(pooled), lit(frames[2]) * 3 / 2) << "max pooling should relight the rows dark in one frame";
+}
+
+TEST(Led, CharacterVote) {
+  std::vector<DecodedText> reads = {{"SPEED LIMIT 45", std::vector<float>(14, 0.9F), 0.9F},
+                                    {"SPEED LIMIT 46", std::vector<float>(14, 0.6F), 0.6F},
+                                    {"SPFED LIMIT 45", std::vector<float>(14, 0.7F), 0.7F},
+                                    {"SPEEDLIMIT45", std::vector<float>(12, 0.9F), 0.9F}};
+  EXPECT_EQ(vote_characters(reads).text, "SPEED LIMIT 45");
+  EXPECT_TRUE(vote_characters({}).text.empty());
+}
+
+// Measures which reconstruction reads banded LED text best; prints the table used to choose the default.
+TEST(Led, ReconstructionComparison) {
+  const auto dir = std::filesystem::path(ocr_model_dir(OcrConfig{}));
+  if (!std::filesystem::exists(dir / "ch_PP-OCRv4_rec_infer.onnx"))
+    GTEST_SKIP() << "PP-OCR models missing in " << dir << " (run scripts/setup.sh)";
+  auto runtime = InferenceRuntime::create();
+  ASSERT_TRUE(runtime);
+  auto rec = TextRecognizer::load(*runtime, OcrConfig{});
+  ASSERT_TRUE(rec) << rec.error().message;
+  const std::vector<std::string> texts = {"SPEED LIMIT 45", "SPEED LIMIT 35", "45 MPH", "SPEED LIMIT 55"};
+  std::mt19937 rng(11);
+  int trials = 0, single = 0, median = 0, maximum = 0, vote = 0;
+  for (int round = 0; round < 5; ++round) {
+    for (const auto& text : texts) {
+      const auto frames = flicker_frames(led_board(text), 5, rng);
+      const std::string want = compact(text);
+      ++trials;
+      std::vector<DecodedText> reads;
+      for (const auto& f : frames) {
+        auto r = rec->recognize(f);
+        ASSERT_TRUE(r);
+        reads.push_back(*r);
+      }
+      single += compact(reads[2].text) == want;
+      vote += compact(vote_characters(reads).text) == want;
+      const auto aligned = align_crops(frames);
+      auto med = rec->recognize(pool_crops(aligned, LedPooling::kMedian));
+      auto mx = rec->recognize(pool_crops(aligned, LedPooling::kMax));
+      ASSERT_TRUE(med && mx);
+      median += compact(med->text) == want;
+      maximum += compact(mx->text) == want;
+    }
+  }
+  std::cout << "LED reconstruction, exact reads of " << trials << " banded 5-frame sequences: single "
+            << single << ", median " << median << ", max " << maximum << ", char-vote " << vote << "\n";
+  EXPECT_GE(maximum, single);
+}
+
+}  // namespace
+}  // namespace workzone

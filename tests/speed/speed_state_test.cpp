@@ -1,0 +1,161 @@
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "workzone/speed/speed_limit_state.hpp"
+
+namespace workzone {
+namespace {
+
+SpeedText text(const char* s, SignColour colour, SignKind kind) {
+  return parse_speed_text(s, {colour, kind, false});
+}
+
+SignObservation obs(float x, SignKind kind, std::optional<SpeedText> reading = std::nullopt,
+                    float conf = 0.9F) {
+  return {cv::Rect2f(x, 100, 40, 50), kind, std::move(reading), conf};
+}
+
+TEST(SignTracker, ConfirmsStaticSignAfterFifteenFramesWithAgreement) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  std::vector<SignDecision> all;
+  for (int f = 0; f < 20; ++f) {
+    std::optional<SpeedText> r;
+    if (f % 3 == 0) r = text("SPEED LIMIT 45", SignColour::kWhite, SignKind::kStaticSign);
+    auto d = tracker.update(f, {obs(300.0F + 2.0F * f, SignKind::kStaticSign, r)});
+    for (auto& x : d) all.push_back(x);
+    if (f < 14) EXPECT_TRUE(d.empty()) << "confirmed too early at frame " << f;
+  }
+  ASSERT_EQ(all.size(), 1U);
+  EXPECT_EQ(all[0].value_mph, 45);
+  EXPECT_EQ(all[0].cls, ReadingClass::kRegulatory);
+  EXPECT_EQ(all[0].frame, 14);
+  EXPECT_EQ(tracker.track_count(), 1U);
+}
+
+TEST(SignTracker, DisagreementBlocksConfirmation) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  for (int f = 0; f < 30; ++f) {
+    std::optional<SpeedText> r;
+    if (f % 2 == 0)
+      r = text(f % 4 == 0 ? "SPEED LIMIT 45" : "SPEED LIMIT 65", SignColour::kWhite, SignKind::kStaticSign);
+    EXPECT_TRUE(tracker.update(f, {obs(300, SignKind::kStaticSign, r)}).empty());
+  }
+}
+
+TEST(SignTracker, ShortSightingYieldsNoLimit) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  for (int f = 0; f < 10; ++f)
+    EXPECT_TRUE(tracker
+                    .update(f, {obs(300, SignKind::kStaticSign,
+                                    text("SPEED LIMIT 45", SignColour::kWhite, SignKind::kStaticSign))})
+                    .empty());
+}
+
+TEST(SignTracker, TwoSignsKeepSeparateIdentities) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  std::vector<int> ids;
+  tracker.update(0, {obs(100, SignKind::kStaticSign), obs(600, SignKind::kStaticSign)}, &ids);
+  const auto first = ids;
+  tracker.update(1, {obs(603, SignKind::kStaticSign), obs(104, SignKind::kStaticSign)}, &ids);
+  ASSERT_EQ(ids.size(), 2U);
+  EXPECT_EQ(ids[0], first[1]);
+  EXPECT_EQ(ids[1], first[0]);
+}
+
+TEST(SignTracker, MessageBoardPhasesVote) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  std::vector<SignDecision> all;
+  // Phase 1 "SPEED LIMIT", phase 2 "45 MPH"; one read of phase 2 is damaged.
+  const char* phases[] = {"SPEED LIMIT", "45 MPH", "SPEED LIMIT", "45 MPH",
+                          "SPEED LIMIT", "65 MPH", "45 MPH"};
+  int f = 0;
+  for (const char* p : phases) {
+    auto d = tracker.update(
+        f++, {obs(300, SignKind::kMessageBoard, text(p, SignColour::kDark, SignKind::kMessageBoard), 0.7F)});
+    all.insert(all.end(), d.begin(), d.end());
+  }
+  ASSERT_FALSE(all.empty());
+  EXPECT_EQ(all.back().value_mph, 45);
+  EXPECT_EQ(all.back().cls, ReadingClass::kRegulatory);
+  EXPECT_EQ(all.back().source, LimitSource::kMessageBoard);
+}
+
+TEST(SignTracker, BoardWithAdvisoryPhaseIsNotALimit) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  std::vector<SignDecision> all;
+  for (int f = 0; f < 8; ++f) {
+    auto d = tracker.update(
+        f, {obs(300, SignKind::kMessageBoard,
+                text(f % 2 ? "REDUCE SPEED" : "35 MPH", SignColour::kDark, SignKind::kMessageBoard))});
+    all.insert(all.end(), d.begin(), d.end());
+  }
+  for (const auto& d : all) EXPECT_NE(d.cls, ReadingClass::kRegulatory);
+}
+
+TEST(SpeedLimitTracker, HoldsUntilNextLimitOrZoneEnd) {
+  SpeedLimitTracker s;
+  auto e = s.update(10, {{1, ReadingClass::kPending, 45, "", LimitSource::kStaticSign, 1.0, 10, "ahead"}},
+                    ZoneState::kApproaching);
+  EXPECT_EQ(s.state().pending_limit_mph, 45);
+  e = s.update(20, {{2, ReadingClass::kRegulatory, 45, "", LimitSource::kStaticSign, 0.9, 20, "r2-1"}},
+               ZoneState::kInside);
+  EXPECT_EQ(s.state().speed_limit_mph, 45);
+  EXPECT_FALSE(s.state().pending_limit_mph);
+  EXPECT_EQ(e.size(), 2U);
+  EXPECT_EQ(s.state().frame_confirmed, 20);
+  for (int f = 21; f < 100; ++f) EXPECT_TRUE(s.update(f, {}, ZoneState::kInside).empty());
+  EXPECT_EQ(s.state().speed_limit_mph, 45);
+  s.update(100, {{3, ReadingClass::kAdvisory, 35, "", LimitSource::kStaticSign, 1.0, 100, "plaque"}},
+           ZoneState::kInside);
+  EXPECT_EQ(s.state().speed_limit_mph, 45) << "an advisory plaque never changes the legal limit";
+  EXPECT_EQ(s.state().advisory_mph, 35);
+  EXPECT_TRUE(s.update(110, {}, ZoneState::kExiting).empty());
+  EXPECT_EQ(s.state().speed_limit_mph, 45);
+  e = s.update(120, {}, ZoneState::kOutside);
+  EXPECT_FALSE(s.state().speed_limit_mph);
+  ASSERT_FALSE(e.empty());
+  EXPECT_NE(e[0].reason.find("zone ended"), std::string::npos);
+}
+
+// Property: over random decision/zone sequences the limit changes only with an event, only to a plausible
+// value from a regulatory decision, and is empty after every return to OUTSIDE.
+TEST(SpeedLimitTracker, PropertyRandomSequences) {
+  std::mt19937 rng(7);
+  for (int run = 0; run < 200; ++run) {
+    SpeedLimitTracker s;
+    std::optional<int> last;
+    ZoneState prev_zone = ZoneState::kOutside;
+    for (int f = 0; f < 300; ++f) {
+      std::vector<SignDecision> ds;
+      if (rng() % 10 == 0) {
+        SignDecision d;
+        d.cls = static_cast<ReadingClass>(rng() % 7);
+        d.value_mph = static_cast<int>(rng() % 100);
+        d.frame = f;
+        ds.push_back(d);
+      }
+      const auto zone = static_cast<ZoneState>(rng() % 20 == 0 ? rng() % 4 : (f / 50) % 4);
+      const auto events = s.update(f, ds, zone);
+      const auto& now = s.state().speed_limit_mph;
+      if (now != last) {
+        bool evented = false;
+        for (const auto& e : events) evented |= e.field == "speed_limit_mph" && e.to == now;
+        EXPECT_TRUE(evented);
+      }
+      if (now) {
+        EXPECT_TRUE(plausible_limit(*now));
+        if (now != last) {
+          ASSERT_FALSE(ds.empty());
+          EXPECT_EQ(ds[0].cls, ReadingClass::kRegulatory);
+        }
+      }
+      if (zone == ZoneState::kOutside && prev_zone != ZoneState::kOutside) EXPECT_FALSE(now);
+      last = now;
+      prev_zone = zone;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace workzone
