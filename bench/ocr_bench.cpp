@@ -1,0 +1,75 @@
+// OCR latency on this machine: recognition per text line and detection on a 960 px frame.
+#include <optional>
+
+#include <benchmark/benchmark.h>
+#include <opencv2/imgproc.hpp>
+
+#include "workzone/speed/ocr.hpp"
+
+namespace {
+
+std::optional<workzone::Ocr>& shared_ocr(int threads) {
+  static std::optional<workzone::Ocr> ocr;  // benchmark fixtures need one loaded model across iterations
+  static int loaded_threads = 0;
+  if (!ocr || loaded_threads != threads) {
+    ocr.reset();
+    auto runtime = workzone::InferenceRuntime::create();
+    if (!runtime) return ocr;
+    workzone::OcrConfig config;
+    config.threads = threads;
+    auto loaded = workzone::Ocr::load(*runtime, config);
+    if (loaded) ocr.emplace(std::move(*loaded));
+    loaded_threads = threads;
+  }
+  return ocr;
+}
+
+cv::Mat line_image() {
+  cv::Mat img(70, 420, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::putText(img, "SPEED LIMIT 45", cv::Point(12, 50), cv::FONT_HERSHEY_SIMPLEX, 1.5, cv::Scalar(0, 0, 0), 3,
+              cv::LINE_AA);
+  return img;
+}
+
+cv::Mat frame_image() {
+  cv::Mat img(540, 960, CV_8UC3, cv::Scalar(90, 110, 100));
+  cv::randn(img, cv::Scalar(100, 110, 100), cv::Scalar(25, 25, 25));
+  const cv::Mat line = line_image();
+  line.copyTo(img(cv::Rect(100, 80, line.cols, line.rows)));
+  line.copyTo(img(cv::Rect(450, 300, line.cols, line.rows)));
+  return img;
+}
+
+void BM_OcrRecognizeLine(benchmark::State& state) {
+  auto& ocr = shared_ocr(static_cast<int>(state.range(0)));
+  if (!ocr) {
+    state.SkipWithError("PP-OCR models or ONNX Runtime missing (run scripts/setup.sh)");
+    return;
+  }
+  const cv::Mat line = line_image();
+  for (auto _ : state) benchmark::DoNotOptimize(ocr->recognizer().recognize(line));
+}
+BENCHMARK(BM_OcrRecognizeLine)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
+
+void BM_OcrDetect960(benchmark::State& state) {
+  auto& ocr = shared_ocr(static_cast<int>(state.range(0)));
+  if (!ocr) {
+    state.SkipWithError("PP-OCR models or ONNX Runtime missing (run scripts/setup.sh)");
+    return;
+  }
+  const cv::Mat frame = frame_image();
+  for (auto _ : state) benchmark::DoNotOptimize(ocr->detector().detect(frame));
+}
+BENCHMARK(BM_OcrDetect960)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
+
+}  // namespace
