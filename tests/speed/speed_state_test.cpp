@@ -22,9 +22,11 @@ TEST(SignTracker, ConfirmsStaticSignAfterFifteenFramesWithAgreement) {
   for (int f = 0; f < 20; ++f) {
     std::optional<SpeedText> r;
     if (f % 3 == 0) r = text("SPEED LIMIT 45", SignColour::kWhite, SignKind::kStaticSign);
-    auto d = tracker.update(f, {obs(300.0F + 2.0F * f, SignKind::kStaticSign, r)});
+    auto d = tracker.update(f, {obs(300.0F + 2.0F * static_cast<float>(f), SignKind::kStaticSign, r)});
     for (auto& x : d) all.push_back(x);
-    if (f < 14) EXPECT_TRUE(d.empty()) << "confirmed too early at frame " << f;
+    if (f < 14) {
+      EXPECT_TRUE(d.empty()) << "confirmed too early at frame " << f;
+    }
   }
   ASSERT_EQ(all.size(), 1U);
   EXPECT_EQ(all[0].value_mph, 45);
@@ -150,7 +152,9 @@ TEST(SpeedLimitTracker, PropertyRandomSequences) {
           EXPECT_EQ(ds[0].cls, ReadingClass::kRegulatory);
         }
       }
-      if (zone == ZoneState::kOutside && prev_zone != ZoneState::kOutside) EXPECT_FALSE(now);
+      if (zone == ZoneState::kOutside && prev_zone != ZoneState::kOutside) {
+        EXPECT_FALSE(now);
+      }
       last = now;
       prev_zone = zone;
     }

@@ -117,8 +117,8 @@ Result<SignReading> SignReader::read_crop(const cv::Mat& bgr, SignKind kind, Sig
   if (!lines) return tl::unexpected(lines.error());
   for (auto& line : *lines) {
     for (auto& c : line.box.corners) {
-      c.x = static_cast<float>((c.x - input.pad) / input.scale);
-      c.y = static_cast<float>((c.y - input.pad) / input.scale);
+      c.x = static_cast<float>((static_cast<double>(c.x) - input.pad) / input.scale);
+      c.y = static_cast<float>((static_cast<double>(c.y) - input.pad) / input.scale);
     }
   }
   SignReading reading = make_reading(std::move(*lines), context);
