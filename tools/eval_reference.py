@@ -282,6 +282,9 @@ def evaluate_video(gt, pred, tol, min_ov):
     for k in ("false_activations_per_minute", "false_positives_per_minute", "false_advisories_per_minute"):
         m[k] = per_min
     m["false_activations_per_hour"] = None if per_min is None else per_min * 60
+    fa_ev = sum(1 for x in pa if not any(ov(x, y) >= 1 for y in ga))
+    m["false_activation_events"] = fa_ev
+    m["false_activation_events_per_hour"] = fa_ev / minutes * 60 if minutes else None
     m["pred_state_changes"] = len(ptr)
     m["flicker_per_min"] = len(ptr) / minutes if minutes else None
 

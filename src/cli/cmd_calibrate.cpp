@@ -27,6 +27,7 @@ json score_json(const eval::Score& s) {
           {"event_precision", opt_json(s.metrics.event_precision)},
           {"event_recall", opt_json(s.metrics.event_recall)},
           {"false_activations_per_hour", s.metrics.false_activations_per_hour},
+          {"false_activation_onsets_per_hour", s.metrics.false_activation_onsets_per_hour},
           {"flicker_per_min", s.metrics.flicker_per_min},
           {"gt_flicker_per_min", s.metrics.gt_flicker_per_min},
           {"objective", s.objective},

@@ -104,6 +104,8 @@ TEST(EvalMetrics, FalseActivationsOverlapEventsAndNoneOnEmptyDenominators) {
   // 300 frames at 10 fps = 0.5 min.
   EXPECT_DOUBLE_EQ(*m.at("false_activations_per_minute"), 2.0);
   EXPECT_DOUBLE_EQ(*m.at("false_activations_per_hour"), 120.0);
+  EXPECT_DOUBLE_EQ(*m.at("false_activation_events"), 1);  // the 240-259 run touches no GT zone
+  EXPECT_DOUBLE_EQ(*m.at("false_activation_events_per_hour"), 120.0);
   EXPECT_DOUBLE_EQ(*m.at("flicker_per_min"), 6.0 / 0.5);
   EXPECT_FALSE(m.at("iou_exiting").has_value());
   EXPECT_DOUBLE_EQ(*m.at("entry_timing_mae_frames"), 10);

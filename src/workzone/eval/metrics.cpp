@@ -262,6 +262,13 @@ MetricMap evaluate_video(const StateIntervals& gt_states, const VideoPrediction&
   m["false_advisories_per_minute"] = fa_per_min;
   m["false_activations_per_hour"] = fa_per_min ? Opt{*fa_per_min * 60.0} : Opt{};
 
+  // Event-style false activations: predicted advisory runs that touch no GT advisory run. The reference's
+  // onset count above also counts a prediction that merely outlasts the GT zone or starts early.
+  const auto fa_events =
+      static_cast<double>(pred_adv.size()) - static_cast<double>(count_overlapping(pred_adv, gt_adv, 1));
+  m["false_activation_events"] = fa_events;
+  m["false_activation_events_per_hour"] = minutes > 0 ? Opt{fa_events / minutes * 60.0} : Opt{};
+
   // Flicker: every change of the predicted state counts, per minute of video.
   m["pred_state_changes"] = np;
   m["flicker_per_min"] = minutes > 0 ? Opt{np / minutes} : Opt{};
@@ -398,6 +405,10 @@ void accumulate_counts(const StateIntervals& gt, const StateIntervals& pred, dou
   counts.gt_events += static_cast<double>(gt_in.size());
   counts.pred_events_hit += static_cast<double>(count_overlapping(pred_in, gt_in, min_event_overlap_frames));
   counts.gt_events_hit += static_cast<double>(count_overlapping(gt_in, pred_in, min_event_overlap_frames));
+  const auto gt_adv = runs(g, not_outside);
+  const auto pred_adv = runs(p, not_outside);
+  counts.false_activation_events +=
+      static_cast<double>(pred_adv.size()) - static_cast<double>(count_overlapping(pred_adv, gt_adv, 1));
   bool prev = false;
   for (std::size_t i = 0; i < g.size(); ++i) {
     const bool fa = g[i] == kOut && p[i] != kOut;
@@ -419,7 +430,8 @@ PooledMetrics pooled_metrics(const PooledCounts& c) {
   // A system that never predicts INSIDE on clips with work zones has F1 0, not "undefined".
   if (!m.event_f1 && c.gt_events > 0) m.event_f1 = 0.0;
   if (c.seconds > 0) {
-    m.false_activations_per_hour = c.false_activations / (c.seconds / 3600.0);
+    m.false_activations_per_hour = c.false_activation_events / (c.seconds / 3600.0);
+    m.false_activation_onsets_per_hour = c.false_activations / (c.seconds / 3600.0);
     m.flicker_per_min = c.pred_changes / (c.seconds / 60.0);
     m.gt_flicker_per_min = c.gt_changes / (c.seconds / 60.0);
   }

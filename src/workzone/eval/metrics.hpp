@@ -54,8 +54,9 @@ struct PooledCounts {
   double pred_events_hit = 0;  // ... overlapping some GT INSIDE event
   double gt_events = 0;
   double gt_events_hit = 0;
-  double false_activations = 0;  // rising edges of (gt outside and pred not outside)
-  double pred_changes = 0;       // state changes in the predicted labels
+  double false_activations = 0;        // rising edges of (gt outside and pred not outside), the reference's
+  double false_activation_events = 0;  // predicted advisory runs overlapping no GT advisory run
+  double pred_changes = 0;             // state changes in the predicted labels
   double gt_changes = 0;
   double seconds = 0;  // total_frames / fps
 };
@@ -67,7 +68,8 @@ struct PooledMetrics {
   std::optional<double> event_precision;  // paper-style overlap definitions, pooled
   std::optional<double> event_recall;
   std::optional<double> event_f1;
-  double false_activations_per_hour = 0;
+  double false_activations_per_hour = 0;        // from false_activation_events (the calibration constraint)
+  double false_activation_onsets_per_hour = 0;  // the reference's onset count, per hour
   double flicker_per_min = 0;
   double gt_flicker_per_min = 0;
 };

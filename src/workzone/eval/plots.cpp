@@ -8,6 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "workzone/config/config.hpp"
+
 namespace workzone::eval {
 namespace fs = std::filesystem;
 
@@ -228,7 +230,15 @@ Status write_eval_plots(const EvalReport& report, const GroundTruth& gt, const P
   const fs::path dir = fs::path(out_dir) / "plots";
   for (const auto& v : report.videos) {
     if (v.error) continue;
-    const cv::Mat img = plot_video_timeline(v.video, gt.at(v.video), preds.at(v.video));
+    const VideoPrediction& pred = preds.at(v.video);
+    // `workzone run` saves its effective config beside timeline.csv; draw the thresholds it really used.
+    StateMachineConfig thresholds;
+    const fs::path run_config = fs::path(pred.source).parent_path() / "config.yaml";
+    std::error_code ec;
+    if (!pred.source.empty() && fs::exists(run_config, ec)) {
+      if (auto cfg = load_config(run_config.string())) thresholds = cfg->temporal.state_machine;
+    }
+    const cv::Mat img = plot_video_timeline(v.video, gt.at(v.video), pred, thresholds);
     const std::string stem = fs::path(v.video).stem().string();
     if (auto st = write_png(img, (dir / (stem + ".png")).string()); !st) return st;
   }
