@@ -509,7 +509,8 @@ Result<std::vector<Detection>> CueDetector::detect(const cv::Mat& bgr) {
   cv::bitwise_or(m.orange, m.tmp, m.orange);
   cv::inRange(m.hsv, cv::Scalar(0, 0, c.white_v_min), cv::Scalar(179, c.white_s_max, 255), m.white);
   // Retro-reflective bands in shade are grey, not white: for band merging only desaturation matters.
-  cv::inRange(m.hsv, cv::Scalar(0, 0, 90), cv::Scalar(179, c.white_s_max, 255), m.pale);
+  cv::inRange(m.hsv, cv::Scalar(0, 0, m.night ? 45 : 90), cv::Scalar(179, m.night ? 120 : c.white_s_max, 255),
+              m.pale);
   cv::inRange(m.hsv, cv::Scalar(c.lime_h_lo, ls, lv), cv::Scalar(c.lime_h_hi, 255, 255), m.lime);
   cv::inRange(m.hsv, cv::Scalar(c.yellow_h_lo, c.yellow_s_min, c.yellow_v_min),
               cv::Scalar(c.yellow_h_hi, 255, 255), m.yellow);
