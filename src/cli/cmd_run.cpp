@@ -3,8 +3,11 @@
 #include <cstdio>
 #include <iostream>
 
+#include <filesystem>
 #include "cli/commands.hpp"
 #include "workzone/config/config.hpp"
+
+#include "workzone/pipeline/batch.hpp"
 #include "workzone/pipeline/runner.hpp"
 
 namespace workzone::cli {
@@ -14,6 +17,7 @@ struct RunArgs {
   RunOptions options;
   std::string config_path;
   bool quiet = false;
+  int jobs = 2;
 };
 
 void print_progress(const RunProgress& p) {
@@ -50,6 +54,8 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--max-frames", args->options.max_frames, "Stop after this many processed frames");
   cmd->add_flag("--overlay", args->options.overlay,
                 "Write overlay.mp4 with boxes, state banner and confidence plot");
+  cmd->add_option("--jobs,-j", args->jobs, "Videos processed at once when --input is a folder of videos")
+      ->check(CLI::Range(1, 64));
   cmd->add_flag("--quiet,-q", args->quiet, "No progress bar or summary line");
   cmd->add_option("--out,-o", args->options.out_dir, "Output directory")->required();
   cmd->callback([args] {
@@ -61,6 +67,26 @@ void add_run_command(CLI::App& app) {
       return;
     }
     const bool show_progress = !args->quiet && isatty(STDERR_FILENO);
+    std::error_code ec;
+    if (std::filesystem::is_directory(args->options.input, ec) && !list_videos(args->options.input).empty()) {
+      BatchOptions batch{args->options, args->jobs};
+      auto result =
+          run_batch(*config, args->options.input, batch, [&](int done, int total, const std::string& video) {
+            if (!args->quiet) std::fprintf(stderr, "[%d/%d] %s\n", done, total, video.c_str());
+          });
+      if (!result) {
+        std::cerr << "workzone: " << result.error().message << "\n";
+        set_exit_code(2);
+        return;
+      }
+      for (const auto& [video, error] : result->failed) std::cerr << "workzone: failed: " << error << "\n";
+      if (!args->quiet)
+        std::cout << "batch: " << result->done << " processed, " << result->skipped << " already done, "
+                  << result->failed.size() << " failed -> " << args->options.out_dir
+                  << "/batch_summary.json\n";
+      set_exit_code(result->failed.empty() ? 0 : 1);
+      return;
+    }
     auto summary = run_pipeline(*config, args->options,
                                 show_progress ? ProgressCallback(print_progress) : ProgressCallback());
     if (show_progress) std::fprintf(stderr, "\n");

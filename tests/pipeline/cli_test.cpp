@@ -284,3 +284,32 @@ TEST(CliBadInput, NoInputAtAll) {
 }
 
 }  // namespace
+
+namespace {
+TEST(CliBatch, FolderOfVideosIsResumableAndSurvivesABrokenVideo) {
+  const auto dir = scratch("batch");
+  fs::create_directories(dir / "videos");
+  auto synth =
+      run_command(cli() + " synth --scenario short --seed 3 --width 160 --height 90 --duration 2 --out " +
+                  (dir / "drive").string());
+  ASSERT_EQ(synth.exit_code, 0) << synth.output;
+  fs::copy_file(dir / "drive" / "drive.mp4", dir / "videos" / "a.mp4");
+  fs::copy_file(dir / "drive" / "drive.mp4", dir / "videos" / "c.mp4");
+  std::ofstream(dir / "videos" / "b.mp4") << "not a video";
+  std::ofstream(dir / "c.yaml") << "detector:\n  model: " << WORKZONE_FIXTURE_DIR
+                                << "/detector_v8.onnx\n  names: " << WORKZONE_FIXTURE_DIR
+                                << "/detector_names.yaml\n";
+  const std::string cmd = cli() + " run --config " + (dir / "c.yaml").string() + " --input " +
+                          (dir / "videos").string() + " --out " + (dir / "out").string();
+  auto first = run_command(cmd);
+  EXPECT_EQ(first.exit_code, 1) << first.output;  // one video failed
+  EXPECT_NE(first.output.find("b.mp4"), std::string::npos) << first.output;
+  EXPECT_NE(first.output.find("2 processed, 0 already done, 1 failed"), std::string::npos) << first.output;
+  EXPECT_TRUE(fs::exists(dir / "out" / "a" / "timeline.csv"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "c" / "timeline.csv"));
+  const auto summary = nlohmann::json::parse(read_file(dir / "out" / "batch_summary.json"));
+  ASSERT_EQ(summary["failed"].size(), 1U);
+  auto second = run_command(cmd);
+  EXPECT_NE(second.output.find("0 processed, 2 already done, 1 failed"), std::string::npos) << second.output;
+}
+}  // namespace
