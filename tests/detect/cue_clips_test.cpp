@@ -99,7 +99,6 @@ TEST(CueClips, TraceOneFrame) {
   cv::Mat frame;
   for (int i = 0; i <= target && cap.read(frame); ++i) {
     if (i < target - 4) continue;
-    if (i == target) setenv("CUE_TRACE", "1", 1);
     auto dets = detector.detect(frame);
     ASSERT_TRUE(dets.has_value());
     if (i == target)
@@ -107,7 +106,6 @@ TEST(CueClips, TraceOneFrame) {
         std::printf("%s %.2f [%.0f %.0f %.0f %.0f]\n", d.class_name.c_str(), d.score, d.box.x, d.box.y,
                     d.box.width, d.box.height);
   }
-  unsetenv("CUE_TRACE");
 }
 
 TEST(CueClips, RealClipsAgainstDevelopmentLabels) {

@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <numeric>
 
 #include <opencv2/imgproc.hpp>
@@ -38,6 +36,8 @@ struct Candidate {
 struct Track {
   cv::Rect box;
   Family family = kChannel;
+  const char* cls = "";
+  double score = 0.0;
   int age = 0;
   int missed = 0;
 };
@@ -190,6 +190,7 @@ struct CueDetector::Impl {
   void board_candidates(std::vector<Candidate>& out) const;
   void regulatory_candidates(std::vector<Candidate>& out) const;
   std::vector<double> persistence(const std::vector<Candidate>& candidates);
+  std::vector<Track> coasting;  // tracks missed this frame but still reported
 
   mutable cv::Mat labels2;
 };
@@ -311,6 +312,15 @@ void CueDetector::Impl::orange_candidates(std::vector<Candidate>& out) const {
         consider(0.8 * window(w / h, 1.6, 2.2, 8.0, 12.0) * ramp(s.fill, 0.45, 0.65) * q_row, "Barrier",
                  kChannel);
     }
+    // Orange vest: a torso spans the horizon row (camera at chest height) and, unlike a cone, is about as
+    // tall as its bottom is below the horizon (r ~ 1.2 on the ground-plane model; cones measure r < 0.5).
+    {
+      const double top_off = (b.y - yh) / H;
+      consider(window(top_off, -0.3, -0.15, 0.05, 0.15) * window(r, 0.6, 0.9, 3.0, 5.0) *
+                   window(a, 0.7, 0.9, 2.2, 3.0) * window(s.taper, 0.6, 0.8, 1.3, 1.6) *
+                   ramp(s.fill, 0.35, 0.55) * ramp(h, 4.0, 8.0),
+               "Worker", kWorker);
+    }
     // Orange diamond warning sign: widest at mid height, narrow at top and bottom, with a dark legend.
     if (bottom > 0.1 * H && b.y < 0.8 * H) {
       cv::Rect inner(b.x + b.width / 4, b.y + b.height / 4, std::max(1, b.width / 2),
@@ -323,12 +333,6 @@ void CueDetector::Impl::orange_candidates(std::vector<Candidate>& out) const {
                "Temporary Traffic Control Sign", kSign);
     }
     const double base = best * q_col * q_size;
-    if (std::getenv("CUE_TRACE"))
-      std::fprintf(stderr,
-                   "blob x%d y%d w%d h%d bands%d hm%d fill%.2f taper%.2f S%.0f H%.1f white%.2f r%.2f -> %s "
-                   "%.2f (col %.2f size %.2f)\n",
-                   b.x, b.y, b.width, b.height, g.bands, g.hmerges, s.fill, s.taper, s.mean_s, s.mean_h,
-                   white_frac, r, cls, base, q_col, q_size);
     if (base >= 0.1) out.push_back({cls, fam, b, base});
   }
 }
@@ -420,6 +424,7 @@ void CueDetector::Impl::regulatory_candidates(std::vector<Candidate>& out) const
 
 std::vector<double> CueDetector::Impl::persistence(const std::vector<Candidate>& candidates) {
   std::vector<double> factor(candidates.size(), 0.0);
+  coasting.clear();
   std::vector<bool> used(tracks.size(), false);
   std::vector<Track> next;
   next.reserve(candidates.size() + tracks.size());
@@ -447,13 +452,17 @@ std::vector<double> CueDetector::Impl::persistence(const std::vector<Candidate>&
       used[static_cast<std::size_t>(best)] = true;
       age = tracks[static_cast<std::size_t>(best)].age + 1;
     }
-    next.push_back({c.box, c.family, age, 0});
     factor[i] = persist <= 1 ? 1.0 : 0.5 + 0.5 * std::min(1.0, (age - 1.0) / (persist - 1.0));
+    next.push_back({c.box, c.family, c.cls, c.base * factor[i], age, 0});
   }
   for (std::size_t t = 0; t < tracks.size(); ++t) {
     if (used[t] || tracks[t].missed >= cfg.max_missed) continue;
     Track kept = tracks[t];
     ++kept.missed;
+    // Coasting: a device seen for a while and missed for a frame or two (occlusion, motion blur,
+    // compression) is still there; report it with a decaying score, as a tracker would.
+    kept.score *= 0.8;
+    if (kept.age >= persist) coasting.push_back(kept);
     next.push_back(kept);
   }
   tracks = std::move(next);
@@ -528,9 +537,10 @@ Result<std::vector<Detection>> CueDetector::detect(const cv::Mat& bgr) {
   if (c.emit_regulatory_signs) m.regulatory_candidates(candidates);
 
   const std::vector<double> factor = m.persistence(candidates);
+  for (const Track& t : m.coasting) candidates.push_back({t.cls, t.family, t.box, t.score});
   std::vector<Detection> out;
   for (std::size_t i = 0; i < candidates.size(); ++i) {
-    const double score = std::clamp(candidates[i].base * factor[i], 0.0, 1.0);
+    const double score = std::clamp(candidates[i].base * (i < factor.size() ? factor[i] : 1.0), 0.0, 1.0);
     if (score < c.min_score) continue;
     const cv::Rect& b = candidates[i].box;
     out.push_back({candidates[i].cls, static_cast<float>(score),
