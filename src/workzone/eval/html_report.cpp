@@ -138,7 +138,8 @@ void metrics_section(std::ostringstream& h, const json& m) {
   for (const auto& [video, v] : m["per_video"].items()) {
     h << "<tr><td>" << escape(video) << "</td>";
     if (v.contains("error")) {
-      h << "<td colspan=" << std::size(cols) << ">" << cell(v["error"]) << "</td></tr>";
+      h << "<td style=\"text-align:left\" colspan=" << std::size(cols) << ">" << cell(v["error"])
+        << "</td></tr>";
       continue;
     }
     for (const char* c : cols) h << "<td>" << cell(v.value(c, json())) << "</td>";
@@ -214,9 +215,13 @@ Result<std::string> build_html_report(const std::string& run_dir) {
     if (!fs::exists(p)) continue;
     auto j = read_json(p);
     if (!j) return tl::unexpected(j.error());
-    if (j->contains("rows"))
-      object_table(h, name == std::string("ablation.json") ? "Ablation" : "Calibration", (*j)["rows"]);
-    if (j->contains("summary")) object_table(h, "Calibration summary", json::array({(*j)["summary"]}));
+    if (name == std::string("ablation.json")) {
+      if (j->contains("rows")) object_table(h, "Ablation", (*j)["rows"]);
+    } else {
+      // Every candidate is in calibration.json; the page shows the outcome, the Pareto plot the trade-off.
+      if (j->contains("summary")) object_table(h, "Calibration", json::array({(*j)["summary"]}));
+      if (j->contains("best")) object_table(h, "Calibrated parameters", json::array({(*j)["best"]}));
+    }
     any = true;
   }
   std::vector<fs::path> plots;

@@ -174,8 +174,11 @@ cv::Mat plot_pareto(const std::vector<ParetoPoint>& points, double max_fa, const
   text(img, title, {70, 25}, 0.5);
   double xmax = max_fa * 2.0;
   for (const auto& p : points) xmax = std::max(xmax, p.false_activations_per_hour);
-  xmax = std::max(1.0, xmax * 1.05);
-  auto x_of = [&](double v) { return area.x + static_cast<int>(std::lround(v / xmax * area.width)); };
+  // Keep the constraint region readable: far-off candidates are drawn at the right edge.
+  xmax = std::max(1.0, std::min(xmax, 10.0 * max_fa) * 1.05);
+  auto x_of = [&](double v) {
+    return area.x + static_cast<int>(std::lround(std::min(v, xmax) / xmax * area.width));
+  };
   auto y_of = [&](double v) {
     return area.y + area.height - static_cast<int>(std::lround(std::clamp(v, 0.0, 1.0) * area.height));
   };
