@@ -40,22 +40,26 @@ struct CueDetectorConfig {
 
   // Fluorescent orange (OpenCV HSV, H in [0,179]). In sun MUTCD orange measures H 3-15, S 150-240; in
   // shade dash cams shift it to red (H 174-179, V down to ~70), so the range wraps through 0 from
-  // orange_red_h_lo. Sunlit brick measures S ~130: keep s_min above that. Red cars share the red end; the
-  // shape tests and the hue-quality factor (full score only for H 1-16) keep them out.
+  // orange_red_h_lo. Sunlit brick measures S ~130, so colour alone no longer excludes it at s_min 125: the
+  // size, ground-contact and shape tests do (facade fragments are too small for their row, facades too
+  // large). 125 was chosen over 145 on the development clips: INSIDE recall 5/10 vs 2/10 with default
+  // temporal thresholds, negatives unchanged (no activation). Red cars share the red end; shape tests and
+  // the hue-quality factor keep them out.
   int orange_red_h_lo = 174;
   int orange_h_hi = 18;
-  int orange_s_min = 145;
+  int orange_s_min = 125;
   int orange_v_min = 65;
   // Retro-reflective white bands between orange bands (low saturation, bright).
   int white_s_max = 70;
   int white_v_min = 150;
   // Fluorescent yellow-green high-visibility garments (ANSI 107). Lawns and foliage sit at higher hue and
   // lower saturation; lower s_min/v_min only with care.
-  // Measured: vests H 36-40, S ~220, V ~200; sunlit yellow leaves H ~29; lawns S < 100.
+  // Measured: vests H 36-40, S ~220, V ~200 in sun (shaded vests far lower); sunlit yellow leaves H ~29;
+  // lawns S < 100. The shape and horizon-row tests reject foliage that passes colour.
   int lime_h_lo = 31;
   int lime_h_hi = 46;
-  int lime_s_min = 140;
-  int lime_v_min = 150;
+  int lime_s_min = 120;
+  int lime_v_min = 110;
   // Construction yellow (excavators, skid steers, mixers). Taxis and school buses share it; the area and
   // ground tests keep most of them out, persistence the rest.
   // Measured: a shaded skid steer H 18-21, S ~150, V ~80.
