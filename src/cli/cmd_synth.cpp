@@ -25,13 +25,16 @@ void add_synth_command(CLI::App& app) {
     bool no_video = false;
     int snapshots = 0;
     double sensor_noise = 3.0;
-    int jpeg_quality = 0;
+    int jpeg_quality = -1;                                        // -1: the preset's
+    double blur = -1.0, rain = -1.0, night = -1.0, glare = -1.0;  // -1: the preset's
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--out", o->out,
                   "Output directory (drive.mp4, ground_truth.json, perception.jsonl, scenario.json)")
       ->required();
-  cmd->add_option("--scenario", o->scenario, "Preset: default | short | no-workzone | two-zones")
+  cmd->add_option("--scenario", o->scenario,
+                  "Preset: default | short | no-workzone | two-zones | speed-static | speed-digital | "
+                  "speed-board | speed-mixed | speed-degraded")
       ->capture_default_str();
   cmd->add_option("--seed", o->seed, "Random seed (layout, appearance, trace noise)")->capture_default_str();
   cmd->add_option("--fps", o->fps, "Frame rate")->capture_default_str();
@@ -47,8 +50,11 @@ void add_synth_command(CLI::App& app) {
   cmd->add_option("--sensor-noise", o->sensor_noise, "Pixel noise std in grey levels (0 = off)")
       ->capture_default_str();
   cmd->add_option("--jpeg-quality", o->jpeg_quality,
-                  "Round-trip frames through JPEG at this quality (0 = off)")
-      ->check(CLI::Range(0, 100));
+                  "Round-trip frames through JPEG at this quality (0 = off; default: the preset's)");
+  cmd->add_option("--blur", o->blur, "Extra Gaussian blur sigma in pixels (default: the preset's)");
+  cmd->add_option("--rain", o->rain, "Rain streak density 0-1 (default: the preset's)");
+  cmd->add_option("--night", o->night, "Night darkening 0-1 (default: the preset's)");
+  cmd->add_option("--glare", o->glare, "Sun glare 0-1 (default: the preset's)");
   cmd->add_option("--snapshots", o->snapshots, "Also write every k-th frame as PNG (0 = none)");
   cmd->callback([o] {
     auto scenario = synth::scenario_preset(o->scenario, o->seed);
@@ -65,8 +71,13 @@ void add_synth_command(CLI::App& app) {
     config.fps = o->fps;
     config.write_video = !o->no_video;
     config.snapshot_every = o->snapshots;
-    config.render.noise_std = o->sensor_noise;
-    config.render.jpeg_quality = o->jpeg_quality;
+    config.render = synth::speed_render_preset(o->scenario, o->seed);
+    if (o->scenario != "speed-degraded" || o->sensor_noise != 3.0) config.render.noise_std = o->sensor_noise;
+    if (o->jpeg_quality >= 0) config.render.jpeg_quality = o->jpeg_quality;
+    if (o->blur >= 0.0) config.render.blur_sigma = o->blur;
+    if (o->rain >= 0.0) config.render.rain = o->rain;
+    if (o->night >= 0.0) config.render.night = o->night;
+    if (o->glare >= 0.0) config.render.glare = o->glare;
     config.noise.miss = o->miss;
     config.noise.false_positives = o->fp;
     config.noise.jitter = o->jitter;

@@ -52,10 +52,10 @@ TEST(FrameSource, VideoFileStrideKeepsTrueIndicesAndTimes) {
     times.push_back((*f)->time_sec);
     // Frame k's top half encodes k: the decoded frame really is frame k, not the k-th processed one.
     const cv::Vec3b px = (*f)->image.at<cv::Vec3b>(10, 80);
-    EXPECT_NEAR(px[0], (*f)->index * 8 % 256, 12) << "frame " << (*f)->index;
+    EXPECT_NEAR(px[0], static_cast<double>((*f)->index * 8 % 256), 12) << "frame " << (*f)->index;
   }
   EXPECT_EQ(indices, (std::vector<std::int64_t>{0, 3, 6, 9, 12, 15, 18}));
-  for (std::size_t i = 0; i < times.size(); ++i) EXPECT_NEAR(times[i], indices[i] / 25.0, 1e-3);
+  for (std::size_t i = 0; i < times.size(); ++i) EXPECT_NEAR(times[i], static_cast<double>(indices[i]) / 25.0, 1e-3);
 }
 
 TEST(FrameSource, ImageFolderIsSortedAndTimedByFps) {

@@ -13,6 +13,7 @@ void visit_config(V& v, C& c) {
   v.section("state_machine", [&](auto& s) { visit_fields(s, c.temporal.state_machine); });
   v.named_lists("cue_groups", c.temporal.cue_groups.groups);
   v.section("detector", [&](auto& s) { visit_fields(s, c.detector); });
+  v.section("speed", [&](auto& s) { visit_fields(s, c.speed); });
 }
 
 Status check_consistency(const Config& c, const std::string& source) {

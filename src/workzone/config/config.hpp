@@ -2,18 +2,50 @@
 // The whole configuration. Every default lives in the stage's config struct (next to its tuning advice);
 // `workzone config` prints the effective values. A YAML file overrides any subset; unknown keys and
 // out-of-range values are load errors naming the key.
+#include <set>
 #include <string>
 
 #include "workzone/core/result.hpp"
+#include "workzone/detect/cue_detector.hpp"
 #include "workzone/detect/detector_config.hpp"
+#include "workzone/speed/speed_reader_config.hpp"
 #include "workzone/temporal/temporal_core.hpp"
 
 namespace workzone {
 
+/// Temporal parameter preset (YAML top-level `preset`). The paper's fusion/state-machine values are
+/// calibrated for a trained YOLO; the training-free cue detector's scores have another distribution (a
+/// zone with only cones and signs caps c_yolo near 0.5), so it gets its own preset (kCueTemporalPreset in
+/// cue_detector.hpp). "auto" = "cue" when the cue detector runs, else "paper".
+inline constexpr const char* kPresetAuto = "auto";
+inline constexpr const char* kPresetPaper = "paper";
+inline constexpr const char* kPresetCue = "cue";
+
 struct Config {
-  TemporalConfig temporal;  // YAML: fusion.*, state_machine.*, cue_groups.*
-  DetectorConfig detector;  // YAML: detector.*
+  std::string preset = kPresetAuto;  // YAML: preset (auto | paper | cue)
+  // Default-constructed = what an empty YAML gives: auto with no detector.model runs the cue detector,
+  // so the defaults carry the cue preset (parse_config("") == Config{}).
+  TemporalConfig temporal = preset_temporal(kPresetCue);  // YAML: fusion.*, state_machine.*, cue_groups.*
+  DetectorConfig detector;                                 // YAML: detector.*
+  CueDetectorConfig cue_detector;                          // YAML: detector.cue.*
+  SpeedConfig speed;        // YAML: speed.* (speed.ocr.*, speed.confirm.*)
+
+  // Not YAML keys; filled by loading and apply_preset().
+  std::string resolved_preset = kPresetCue;  // "paper" or "cue"
+  // Dotted fusion.* / state_machine.* keys the YAML set explicitly; a preset never overrides them.
+  std::set<std::string> explicit_temporal_keys;
+
+  /// The fusion/state-machine values of a preset ("paper" = the documented struct defaults).
+  static TemporalConfig preset_temporal(const std::string& resolved);
 };
+
+/// What `preset: auto` becomes. `replaying_perception`: a replayed trace may come from any detector, so
+/// auto keeps "paper" there; only an explicit `preset: cue` applies the cue preset to a replay.
+std::string resolve_preset(const Config& config, bool replaying_perception = false);
+/// Sets every fusion.* / state_machine.* field not in `explicit_temporal_keys` to the resolved preset's
+/// value and records the result in `resolved_preset`. parse_config calls it with replaying = false; a
+/// replay of perception should call it again with true.
+void apply_preset(Config& config, bool replaying_perception = false);
 
 /// Loads and validates a YAML file on top of the defaults.
 Result<Config> load_config(const std::string& path);

@@ -13,6 +13,7 @@
 #include "workzone/output/event_writer.hpp"
 #include "workzone/output/overlay.hpp"
 #include "workzone/output/timeline_writer.hpp"
+#include "workzone/speed/speed_stage.hpp"
 #include "workzone/temporal/temporal_core.hpp"
 
 namespace workzone {
@@ -27,7 +28,12 @@ std::string RunSummary::one_line() const {
                 static_cast<long long>(frames), seconds_media, seconds_wall, fps(), seconds_in_state[0],
                 seconds_in_state[1], seconds_in_state[2], seconds_in_state[3], transitions, detector.c_str(),
                 verifier.c_str());
-  return buf;
+  std::string line = buf;
+  if (speed_reading)
+    line += " | speed " + speed_mode + ": " + std::to_string(speed_limits_confirmed) + " limits confirmed";
+  else
+    line += " | speed reading off" + (speed_warning.empty() ? std::string() : " (" + speed_warning + ")");
+  return line;
 }
 
 namespace {
@@ -46,6 +52,12 @@ nlohmann::json summary_json(const RunSummary& s, const std::optional<std::string
                         {"APPROACHING", s.seconds_in_state[1]},
                         {"INSIDE", s.seconds_in_state[2]},
                         {"EXITING", s.seconds_in_state[3]}}}};
+  j["speed"] = {{"enabled", s.speed_reading},
+                {"mode", s.speed_mode},
+                {"limits_confirmed", s.speed_limits_confirmed},
+                {"readings", s.speed_readings},
+                {"ocr_passes", s.speed_ocr_passes}};
+  if (!s.speed_warning.empty()) j["speed"]["warning"] = s.speed_warning;
   j["complete"] = !error.has_value();
   if (error) j["error"] = *error;
   return j;
@@ -114,6 +126,9 @@ Result<RunSummary> run_pipeline(const Config& config, const RunOptions& options,
     return fail("nothing to run: give an input (video, folder, camera, pipeline) or --replay-perception");
   if (options.overlay && options.input.empty()) return fail("--overlay needs the video (--input) to draw on");
   if (options.stride < 1) return fail("--stride must be >= 1");
+  if (options.speed_mode != "auto" && options.speed_mode != "sync" && options.speed_mode != "async" &&
+      options.speed_mode != "off")
+    return fail("speed mode must be auto, sync, async or off, got '" + options.speed_mode + "'");
   if (options.out_dir.empty()) return fail("no output directory given");
   std::error_code ec;
   fs::create_directories(options.out_dir, ec);
@@ -167,6 +182,37 @@ Result<RunSummary> run_pipeline(const Config& config, const RunOptions& options,
     cfg << config_to_yaml(config);
   }
 
+  // Speed reading needs pixels and the OCR models; without either the run goes on without it.
+  std::optional<SpeedStage> speed;
+  if (options.speed_mode == "off" || !config.speed.enabled) {
+    summary.speed_warning = "disabled by configuration";
+  } else if (!feed.source) {
+    summary.speed_warning = "replaying perception without video: no pixels to read";
+  } else {
+    const bool live = feed.source->info().live;
+    const bool async = options.speed_mode == "async" || (options.speed_mode == "auto" && live);
+    auto runtime = InferenceRuntime::create();
+    Result<std::unique_ptr<SpeedReader>> reader =
+        runtime ? SpeedReader::create(*runtime, config.speed,
+                                      async ? SpeedReaderMode::kAsync : SpeedReaderMode::kSync)
+                : tl::unexpected(runtime.error());
+    if (!reader) {
+      summary.speed_warning = "OCR unavailable: " + reader.error().message;
+    } else {
+      speed.emplace(std::move(*reader), config.speed);
+      summary.speed_reading = true;
+      char mode[64];
+      if (async)
+        std::snprintf(mode, sizeof mode, "async (%.1f Hz)", config.speed.ocr_hz);
+      else
+        std::snprintf(mode, sizeof mode, "sync (every %d frames)", config.speed.sync_every);
+      summary.speed_mode = mode;
+    }
+  }
+
+  std::optional<std::ofstream> speed_log;  // every OCR reading, for diagnosing misses
+  if (speed) speed_log.emplace(out / "speed_readings.jsonl");
+
   TemporalCore core(config.temporal);
   std::optional<OverlayRenderer> renderer;
   std::optional<OverlayVideoWriter> video_out;
@@ -203,11 +249,22 @@ Result<RunSummary> run_pipeline(const Config& config, const RunOptions& options,
     last_state = row.state;
     if (row.transition) ++summary.transitions;
 
-    Status st = timeline->write(row, perception.detections.size());
+    SpeedStepOutput speed_out;
+    if (speed && !image.empty()) {
+      speed_out = speed->step(perception, image, row.state);
+      summary.speed_limits_confirmed = speed->limits_confirmed();
+      summary.speed_readings = speed->readings();
+    }
+
+    Status st = timeline->write(row, perception.detections.size(), speed_out.columns);
     if (st && row.transition) st = events->write_transition(row);
+    for (const auto& e : speed_out.events)
+      if (st) st = events->write(e);
+    if (speed_log)
+      for (const auto& r : speed_out.readings) *speed_log << r.dump() << '\n';
     if (st && perception_out) st = perception_out->write(perception);
     if (st && renderer && !image.empty())
-      st = video_out->write(renderer->render(image, perception.detections, row, {}));
+      st = video_out->write(renderer->render(image, perception.detections, row, speed_out.columns));
     if (!st) {
       finish(st.error().message);
       return tl::unexpected(st.error());
@@ -216,6 +273,7 @@ Result<RunSummary> run_pipeline(const Config& config, const RunOptions& options,
     if (progress && (summary.frames % 16 == 0)) progress({summary.frames, total});
   }
   if (first_time && last_time) summary.seconds_media = *last_time - *first_time;
+  if (speed) summary.speed_ocr_passes = speed->reader().stats().passes;
   if (progress) progress({summary.frames, summary.frames});
   finish(std::nullopt);
   if (summary.frames == 0) return fail("no frames were processed from " + summary.input_description);

@@ -20,6 +20,9 @@ struct RunOptions {
   double folder_fps = 30.0;                // timestamps for image folders
   bool overlay = false;                    // write overlay.mp4
   std::optional<std::int64_t> max_frames;  // stop after this many processed frames
+  // Speed reading: "auto" = a worker thread for live sources, deterministic inline reading otherwise;
+  // "sync" / "async" force one (tests; benchmarking the live path on a file); "off" disables it.
+  std::string speed_mode = "auto";
 };
 
 struct RunSummary {
@@ -31,6 +34,12 @@ struct RunSummary {
   double seconds_media = 0.0;                // first to last processed frame time
   std::array<double, 4> seconds_in_state{};  // by ZoneState, media time
   int transitions = 0;
+  bool speed_reading = false;       // OCR ran on this input
+  std::string speed_mode;           // "sync (every 5th frame)" / "async (3 Hz)"
+  std::string speed_warning;        // why speed reading is off (models missing, no pixels, ...)
+  int speed_limits_confirmed = 0;   // regulatory limit changes to a value (not clears)
+  std::int64_t speed_readings = 0;  // OCR readings produced
+  std::int64_t speed_ocr_passes = 0;
   double fps() const { return seconds_wall > 0 ? static_cast<double>(frames) / seconds_wall : 0.0; }
   std::string one_line() const;
 };

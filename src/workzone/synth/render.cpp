@@ -122,6 +122,73 @@ std::vector<std::string_view> lines_of(std::string_view text) {
   return out;
 }
 
+// 5x7 dot-matrix glyphs (rows top to bottom, bit 4 = leftmost column) for LED signs and message boards.
+struct Glyph {
+  char c;
+  std::uint8_t rows[7];
+};
+constexpr Glyph kGlyphs[] = {
+    {'0', {0x0E, 0x11, 0x13, 0x15, 0x19, 0x11, 0x0E}}, {'1', {0x04, 0x0C, 0x04, 0x04, 0x04, 0x04, 0x0E}},
+    {'2', {0x0E, 0x11, 0x01, 0x02, 0x04, 0x08, 0x1F}}, {'3', {0x1F, 0x02, 0x04, 0x02, 0x01, 0x11, 0x0E}},
+    {'4', {0x02, 0x06, 0x0A, 0x12, 0x1F, 0x02, 0x02}}, {'5', {0x1F, 0x10, 0x1E, 0x01, 0x01, 0x11, 0x0E}},
+    {'6', {0x06, 0x08, 0x10, 0x1E, 0x11, 0x11, 0x0E}}, {'7', {0x1F, 0x01, 0x02, 0x04, 0x08, 0x08, 0x08}},
+    {'8', {0x0E, 0x11, 0x11, 0x0E, 0x11, 0x11, 0x0E}}, {'9', {0x0E, 0x11, 0x11, 0x0F, 0x01, 0x02, 0x0C}},
+    {'A', {0x0E, 0x11, 0x11, 0x1F, 0x11, 0x11, 0x11}}, {'C', {0x0E, 0x11, 0x10, 0x10, 0x10, 0x11, 0x0E}},
+    {'D', {0x1C, 0x12, 0x11, 0x11, 0x11, 0x12, 0x1C}}, {'E', {0x1F, 0x10, 0x10, 0x1E, 0x10, 0x10, 0x1F}},
+    {'H', {0x11, 0x11, 0x11, 0x1F, 0x11, 0x11, 0x11}}, {'I', {0x0E, 0x04, 0x04, 0x04, 0x04, 0x04, 0x0E}},
+    {'K', {0x11, 0x12, 0x14, 0x18, 0x14, 0x12, 0x11}}, {'L', {0x10, 0x10, 0x10, 0x10, 0x10, 0x10, 0x1F}},
+    {'M', {0x11, 0x1B, 0x15, 0x15, 0x11, 0x11, 0x11}}, {'N', {0x11, 0x11, 0x19, 0x15, 0x13, 0x11, 0x11}},
+    {'O', {0x0E, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E}}, {'P', {0x1E, 0x11, 0x11, 0x1E, 0x10, 0x10, 0x10}},
+    {'R', {0x1E, 0x11, 0x11, 0x1E, 0x14, 0x12, 0x11}}, {'S', {0x0F, 0x10, 0x10, 0x0E, 0x01, 0x01, 0x1E}},
+    {'T', {0x1F, 0x04, 0x04, 0x04, 0x04, 0x04, 0x04}}, {'U', {0x11, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E}},
+    {'W', {0x11, 0x11, 0x11, 0x15, 0x15, 0x15, 0x0A}}, {'Z', {0x1F, 0x01, 0x02, 0x04, 0x08, 0x10, 0x1F}},
+};
+
+const std::uint8_t* glyph_rows(char c) {
+  for (const auto& g : kGlyphs)
+    if (g.c == c) return g.rows;
+  return nullptr;  // space and unknown characters stay dark
+}
+
+/// Deterministic per-(object, frame) hash in [0, 1): flicker and banding must be a pure function of t.
+double frame_hash(const SceneObject& o, double t, std::uint32_t salt) {
+  std::uint32_t h = o.variant * 2654435761U ^ static_cast<std::uint32_t>(std::llround(t * 1000.0)) * 40503U ^
+                    salt * 2246822519U;
+  h ^= h >> 15;
+  h *= 2246822519U;
+  h ^= h >> 13;
+  return static_cast<double>(h % 100000U) / 100000.0;
+}
+
+/// One line of dot-matrix text centred at (x, y) metres with dot pitch `pitch` metres. `row_on(r)` says
+/// whether glyph row r (0..6) is lit in this frame (PWM flicker/rolling shutter leave rows dark).
+template <typename RowOn>
+void led_text(cv::Mat& img, const Billboard& b, double x, double y, std::string_view line, double pitch,
+              const cv::Scalar& lit, const cv::Scalar& unlit, RowOn row_on) {
+  const double cell = 6.0 * pitch;
+  const double width = cell * static_cast<double>(line.size()) - pitch;
+  const double r = std::max(0.38 * pitch, 0.5 / std::max(b.s, 1e-6));
+  const bool tiny = pitch * b.s < 1.2;  // dots merge into strokes below ~1 px pitch
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const std::uint8_t* rows = glyph_rows(line[i]);
+    const double x0 = x - width / 2.0 + cell * static_cast<double>(i);
+    for (int row = 0; row < 7; ++row) {
+      const double yy = y + 3.0 * pitch - row * pitch;
+      const bool on_row = row_on(row);
+      for (int col = 0; col < 5; ++col) {
+        const bool on = rows && (rows[row] >> (4 - col) & 1U) && on_row;
+        if (!on && tiny) continue;
+        const cv::Scalar& c = on ? lit : unlit;
+        if (tiny)
+          rect(img, b, x0 + col * pitch - pitch / 2, yy - pitch / 2, x0 + col * pitch + pitch / 2,
+               yy + pitch / 2, c);
+        else
+          disc(img, b, x0 + col * pitch, yy, r, c);
+      }
+    }
+  }
+}
+
 struct DrawContext {
   const Camera& camera;
   double camera_z;
@@ -324,6 +391,111 @@ void draw_tree(cv::Mat& img, const DrawContext&, const Billboard& b, const Scene
               cv::LINE_8, kShift);
 }
 
+const cv::Scalar kSignYellow(0, 215, 250);
+const cv::Scalar kLedAmber(60, 190, 255);
+const cv::Scalar kLedOff(18, 22, 28);
+
+void sign_lines(cv::Mat& img, const Billboard& b, double y0, double y1,
+                const std::vector<std::string_view>& lines, const std::vector<double>& weights, double width,
+                const cv::Scalar& colour) {
+  // Lines share the face by weight (the R2-1 numeral is about twice the legend height).
+  double total = 0;
+  for (double w : weights) total += w;
+  double top = y1;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const double h = (y1 - y0) * weights[i] / total;
+    sign_text(img, b, 0.0, top - h / 2.0, lines[i], h * 0.72, width, colour);
+    top -= h;
+  }
+}
+
+void draw_speed_limit_sign(cv::Mat& img, const DrawContext&, const Billboard& b, const SceneObject& o) {
+  const double hw = o.width / 2.0, y0 = o.elevation, y1 = o.elevation + o.height;
+  rect(img, b, -0.05, 0.0, 0.05, y0 + 0.2, kPostGrey);
+  if (o.variant & 1U) {  // G20-5aP WORK ZONE plaque (orange) above
+    rect(img, b, -hw, y1 + 0.05, hw, y1 + 0.55, kBlack);
+    rect(img, b, -hw + 0.03, y1 + 0.08, hw - 0.03, y1 + 0.52, kOrange);
+    sign_lines(img, b, y1 + 0.1, y1 + 0.5, {"WORK", "ZONE"}, {1, 1}, o.width * 0.8, kBlack);
+  }
+  if (o.variant & 2U) {  // R2-6P FINES DOUBLE plaque (white) below
+    rect(img, b, -hw, y0 - 0.55, hw, y0 - 0.05, kBlack);
+    rect(img, b, -hw + 0.03, y0 - 0.52, hw - 0.03, y0 - 0.08, kWhite);
+    sign_lines(img, b, y0 - 0.5, y0 - 0.1, {"FINES", "DOUBLE"}, {1, 1}, o.width * 0.8, kBlack);
+  }
+  rect(img, b, -hw, y0, hw, y1, kBlack);
+  rect(img, b, -hw + 0.025, y0 + 0.025, hw - 0.025, y1 - 0.025, kWhite);
+  rect(img, b, -hw + 0.04, y0 + 0.04, hw - 0.04, y1 - 0.04, kBlack);
+  rect(img, b, -hw + 0.055, y0 + 0.055, hw - 0.055, y1 - 0.055, kWhite);
+  const auto lines = lines_of(o.text);
+  sign_lines(img, b, y0 + 0.08, y1 - 0.1, lines, {1.0, 1.0, 2.3}, o.width * 0.8, kBlack);
+}
+
+void draw_advisory_plaque(cv::Mat& img, const DrawContext&, const Billboard& b, const SceneObject& o) {
+  const double hw = o.width / 2.0, y0 = o.elevation, y1 = o.elevation + o.height;
+  rect(img, b, -0.04, 0.0, 0.04, y1 + 0.9, kPostGrey);
+  // The warning diamond above (a curve symbol): a W13-1P is always mounted under a warning sign.
+  const double d = 0.61, cy = y1 + 0.12 + d;
+  poly(img, {b.at(0, cy + d), b.at(d, cy), b.at(0, cy - d), b.at(-d, cy)}, kBlack);
+  poly(img, {b.at(0, cy + d - 0.05), b.at(d - 0.05, cy), b.at(0, cy - d + 0.05), b.at(-d + 0.05, cy)},
+       kSignYellow);
+  rect(img, b, -0.05, cy - 0.3, 0.05, cy + 0.1, kBlack);
+  poly(img, {b.at(-0.05, cy + 0.1), b.at(0.05, cy + 0.1), b.at(0.25, cy + 0.25), b.at(0.15, cy + 0.3)},
+       kBlack);
+  poly(img, {b.at(0.12, cy + 0.38), b.at(0.32, cy + 0.36), b.at(0.26, cy + 0.18)}, kBlack);
+  rect(img, b, -hw, y0, hw, y1, kBlack);
+  rect(img, b, -hw + 0.03, y0 + 0.03, hw - 0.03, y1 - 0.03, kSignYellow);
+  sign_lines(img, b, y0 + 0.06, y1 - 0.06, lines_of(o.text), {1.4, 1.0}, o.width * 0.82, kBlack);
+}
+
+void draw_digital_speed_sign(cv::Mat& img, const DrawContext& ctx, const Billboard& b, const SceneObject& o) {
+  const double hw = o.width / 2.0, y0 = o.elevation, y1 = o.elevation + o.height;
+  rect(img, b, -0.05, 0.0, 0.05, y0, kPostGrey);
+  rect(img, b, -0.5, 0.0, 0.5, 0.5, cv::Scalar(60, 60, 64));  // trailer
+  rect(img, b, -hw, y0, hw, y1, kBlack);
+  rect(img, b, -hw + 0.04, y0 + 0.04, hw - 0.04, y1 - 0.04, kWhite);
+  const double split = y0 + o.height * 0.52;
+  sign_lines(img, b, split + 0.04, y1 - 0.06, {"SPEED", "LIMIT"}, {1, 1}, o.width * 0.82, kBlack);
+  rect(img, b, -hw + 0.07, y0 + 0.07, hw - 0.07, split, kBlack);
+  // PWM flicker: in about a third of the frames the camera's exposure misses the lit phase of some rows.
+  const double f = frame_hash(o, ctx.t, 1);
+  const int dark_from = static_cast<int>(frame_hash(o, ctx.t, 2) * 7.0);
+  const int dark_rows = f < 0.35 ? 2 + static_cast<int>(frame_hash(o, ctx.t, 3) * 3.0) : 0;
+  const cv::Scalar lit = (o.variant & 4U) ? cv::Scalar(235, 235, 235) : kLedAmber;
+  const double pitch = (split - y0 - 0.14) / 8.0;
+  led_text(img, b, 0.0, (y0 + 0.07 + split) / 2.0, o.text, pitch, lit, kLedOff,
+           [&](int row) { return row < dark_from || row >= dark_from + dark_rows; });
+}
+
+void draw_message_board(cv::Mat& img, const DrawContext& ctx, const Billboard& b, const SceneObject& o) {
+  const double hw = o.width / 2.0, y0 = o.elevation, y1 = o.elevation + o.height;
+  const cv::Scalar trailer(70, 70, 75);
+  rect(img, b, -1.0, 0.0, -0.75, 0.4, kBlack);
+  rect(img, b, 0.75, 0.0, 1.0, 0.4, kBlack);
+  rect(img, b, -1.1, 0.35, 1.1, 0.85, trailer);
+  rect(img, b, -0.08, 0.85, 0.08, y0, trailer);
+  rect(img, b, -hw, y0, hw, y1, cv::Scalar(40, 40, 40));
+  rect(img, b, -hw + 0.06, y0 + 0.06, hw - 0.06, y1 - 0.06, kBlack);
+  const bool second = !o.text_b.empty() && std::fmod(ctx.t + o.z * 0.01, 2.0 * o.phase_s) >= o.phase_s;
+  const auto lines = lines_of(second ? o.text_b : o.text);
+  const double pitch = 0.066;  // 7 rows = 0.46 m: the MUTCD minimum 18" character height
+  // Rolling shutter: in half the frames a band of glyph rows is caught in the LEDs' off phase; the band
+  // drifts down the board from frame to frame.
+  const bool banded = frame_hash(o, ctx.t, 4) < 0.5;
+  const double band = std::fmod(ctx.t * 3.7, 1.0);
+  const double line_h = 9.0 * pitch;
+  const double top = (y0 + y1) / 2.0 + line_h * static_cast<double>(lines.size()) / 2.0;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const double cy = top - line_h * (static_cast<double>(i) + 0.5);
+    led_text(img, b, 0.0, cy, lines[i], pitch, kLedAmber, kLedOff, [&](int row) {
+      if (!banded) return true;
+      // Row position over the whole board in [0, 1), top to bottom.
+      const double pos =
+          (static_cast<double>(i) * 9.0 + 1.0 + row) / (9.0 * static_cast<double>(lines.size()));
+      return std::abs(pos - band) > 0.12;
+    });
+  }
+}
+
 using DrawFn = void (*)(cv::Mat&, const DrawContext&, const Billboard&, const SceneObject&);
 
 DrawFn draw_function(ObjectKind kind) {
@@ -354,6 +526,14 @@ DrawFn draw_function(ObjectKind kind) {
       return draw_pole;
     case ObjectKind::kTree:
       return draw_tree;
+    case ObjectKind::kSpeedLimitSign:
+      return draw_speed_limit_sign;
+    case ObjectKind::kAdvisoryPlaque:
+      return draw_advisory_plaque;
+    case ObjectKind::kDigitalSpeedSign:
+      return draw_digital_speed_sign;
+    case ObjectKind::kMessageBoard:
+      return draw_message_board;
   }
   return draw_cone;
 }
@@ -439,6 +619,48 @@ Renderer::Renderer(const Scenario& scenario, const Camera& camera, const RenderC
   }
 }
 
+void Renderer::degrade(double t, cv::Mat& img) const {
+  const RenderConfig& c = config_;
+  if (c.blur_sigma > 0.0) cv::GaussianBlur(img, img, cv::Size(), c.blur_sigma);
+  if (c.night > 0.0) {
+    // Gamma 1 + 1.6 * night: the road and sky go dark, while white signs (lit by headlights) and LEDs stay
+    // readable, as at night.
+    cv::Mat lut(1, 256, CV_8U);
+    for (int i = 0; i < 256; ++i)
+      lut.at<uchar>(i) =
+          cv::saturate_cast<uchar>(255.0 * std::pow(i / 255.0, 1.0 + 1.6 * c.night) * (1.0 - 0.35 * c.night));
+    cv::LUT(img, lut, img);
+  }
+  if (c.glare > 0.0) {
+    cv::Mat veil(img.size(), CV_8UC3);
+    const cv::Point2d sun(0.85 * img.cols, 0.05 * img.rows);
+    const double r0 = 0.6 * img.cols;
+    for (int y = 0; y < img.rows; ++y) {
+      auto* p = veil.ptr<cv::Vec3b>(y);
+      for (int x = 0; x < img.cols; ++x) {
+        const double d = std::hypot(x - sun.x, y - sun.y) / r0;
+        const auto v = cv::saturate_cast<uchar>(c.glare * (40.0 + 170.0 * std::exp(-d * d * 2.5)));
+        p[x] = cv::Vec3b(v, v, v);
+      }
+    }
+    cv::add(img, veil, img);
+  }
+  if (c.rain > 0.0) {
+    img.convertTo(img, -1, 1.0 - 0.15 * c.rain, 20.0 * c.rain);
+    // Streaks re-drawn every frame from a time-seeded stream: rain does not follow the scene.
+    Random rng =
+        Random::stream(scenario_.config.seed ^ static_cast<std::uint32_t>(std::llround(t * 1000.0)), 7);
+    const int n = static_cast<int>(c.rain * 0.0015 * img.cols * img.rows / 10.0);
+    cv::Mat layer = cv::Mat::zeros(img.size(), img.type());
+    for (int i = 0; i < n; ++i) {
+      const cv::Point2d p(rng.uniform(0.0, img.cols), rng.uniform(0.0, img.rows));
+      const double len = rng.uniform(0.02, 0.06) * img.rows;
+      cv::line(layer, p, p + cv::Point2d(0.25 * len, len), cv::Scalar(70, 70, 70), 1, cv::LINE_AA);
+    }
+    cv::add(img, layer, img);
+  }
+}
+
 void Renderer::draw_ground(cv::Mat& img, double camera_z) const {
   const Camera& c = camera_;
   const auto quad = [&](double x0, double x1, double z0, double z1, const cv::Scalar& color) {
@@ -492,6 +714,7 @@ void Renderer::render(double t, cv::Mat& out) {
     draw_function(o.kind)(out, ctx, *b, o);
   }
   if (config_.blur) cv::GaussianBlur(out, out, cv::Size(3, 3), 0.8);
+  degrade(t, out);
   if (!noise_plus_.empty()) {
     // Indexed by time, not by call count, so a frame is the same however the caller seeks.
     const auto k = static_cast<std::size_t>(std::llround(t * 1000.0)) % noise_plus_.size();

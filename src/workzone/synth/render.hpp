@@ -46,6 +46,12 @@ struct RenderConfig {
   double noise_std = 3.0;
   bool blur = true;      // 3x3 Gaussian: softens the aliased polygon edges as a real lens would
   int jpeg_quality = 0;  // 1-100 round-trips each frame through JPEG for blocking artefacts; 0 = off
+  // Degradations (all 0 = off, the default, so existing clips are unchanged):
+  double blur_sigma =
+      0.0;             // extra Gaussian blur in pixels (defocus, dirty windscreen); 1.5 softens 10 px digits
+  double rain = 0.0;   // 0-1: density of bright rain streaks plus a slight contrast loss
+  double night = 0.0;  // 0-1: gamma darkening; bright (retro-reflective, LED) pixels keep most of their level
+  double glare = 0.0;  // 0-1: a low sun's veiling glare, brightest top right, lifting the blacks
 };
 
 /// Renders frames of one scenario; owns the static background and noise tiles so frames are cheap.
@@ -57,6 +63,7 @@ class Renderer {
 
  private:
   void draw_ground(cv::Mat& img, double camera_z) const;
+  void degrade(double t, cv::Mat& img) const;
 
   const Scenario& scenario_;
   Camera camera_;

@@ -63,6 +63,20 @@ SceneObject make_object(ObjectKind kind, double x, double z) {
     case ObjectKind::kTree:
       o.width = 4.0, o.height = 7.0;
       break;
+    // Expressway work-zone sizes (MUTCD Table 6F-1): R2-1 36" x 48", W13-1P 36" x 36" (freeway) under a 48" diamond,
+    // a trailer-mounted digital sign, and a full-size PCMS with 18" characters.
+    case ObjectKind::kSpeedLimitSign:
+      o.width = 0.91, o.height = 1.22, o.elevation = 1.8;
+      break;
+    case ObjectKind::kAdvisoryPlaque:
+      o.width = 0.91, o.height = 0.91, o.elevation = 1.4;
+      break;
+    case ObjectKind::kDigitalSpeedSign:
+      o.width = 1.0, o.height = 1.5, o.elevation = 1.4;
+      break;
+    case ObjectKind::kMessageBoard:
+      o.width = 3.3, o.height = 1.6, o.elevation = 2.0;
+      break;
   }
   return o;
 }
@@ -167,6 +181,56 @@ void add_zone(Scenario& s, Random& rng, const ZoneSpec& spec, int zone) {
   }
 }
 
+/// Speed signs of one zone, on the right shoulder, in a seeded order with seeded values. Their values
+/// change from sign to sign so that every sign's reading is distinguishable in the evaluation.
+void add_speed_signs(Scenario& s, Random& rng, const ScenarioConfig::SpeedSigns& sp, const ZoneSpec& spec,
+                     int zone) {
+  std::vector<ObjectKind> kinds;
+  for (int i = 0; i < sp.r2_1; ++i) kinds.push_back(ObjectKind::kSpeedLimitSign);
+  for (int i = 0; i < sp.digital; ++i) kinds.push_back(ObjectKind::kDigitalSpeedSign);
+  for (int i = 0; i < sp.boards; ++i) kinds.push_back(ObjectKind::kMessageBoard);
+  for (int i = 0; i < sp.advisory; ++i) kinds.push_back(ObjectKind::kAdvisoryPlaque);
+  for (std::size_t i = kinds.size(); i > 1; --i)
+    std::swap(kinds[i - 1], kinds[static_cast<std::size_t>(rng.integer(0, static_cast<int>(i) - 1))]);
+  int previous = 0;
+  for (std::size_t i = 0; i < kinds.size(); ++i) {
+    double z = spec.start_m + sp.first_m + sp.spacing_m * static_cast<double>(i);
+    // Keep clear of the advance warning signs on the same shoulder (one sign must not hide another).
+    for (const SceneObject& o : s.objects)
+      if (o.x > 3.0 && std::abs(o.z - z) < 20.0) z = o.z + 25.0;
+    const double x =
+        kinds[i] == ObjectKind::kMessageBoard ? kRightSignX + 1.4 : kRightSignX + rng.uniform(-0.2, 0.2);
+    SceneObject o = make_object(kinds[i], x, z);
+    int v = previous;
+    while (v == previous) v = 5 * rng.integer(5, 14);  // 25..70 mph
+    previous = v;
+    o.speed_mph = v;
+    o.zone = zone;
+    o.variant = rng.bits();
+    const std::string mph = std::to_string(v);
+    switch (kinds[i]) {
+      case ObjectKind::kSpeedLimitSign:
+        o.text = "SPEED\nLIMIT\n" + mph;
+        if (o.variant & 2U) o.elevation += 0.55;  // room for the FINES DOUBLE plaque below
+        break;
+      case ObjectKind::kAdvisoryPlaque:
+        o.text = mph + "\nMPH";
+        break;
+      case ObjectKind::kDigitalSpeedSign:
+        o.text = mph;
+        break;
+      case ObjectKind::kMessageBoard:
+        o.text = "SPEED\nLIMIT";
+        o.text_b = mph + "\nMPH";
+        o.phase_s = 1.5;
+        break;
+      default:
+        break;
+    }
+    s.objects.push_back(o);
+  }
+}
+
 void add_scenery(Scenario& s, Random& rng, double length) {
   for (double z = rng.uniform(10.0, 40.0); z < length; z += 50.0) {
     s.objects.push_back(make_object(ObjectKind::kPole, 8.0, z));
@@ -221,6 +285,14 @@ const char* kind_name(ObjectKind kind) {
       return "pole";
     case ObjectKind::kTree:
       return "tree";
+    case ObjectKind::kSpeedLimitSign:
+      return "speed_limit_sign";
+    case ObjectKind::kAdvisoryPlaque:
+      return "advisory_plaque";
+    case ObjectKind::kDigitalSpeedSign:
+      return "digital_speed_sign";
+    case ObjectKind::kMessageBoard:
+      return "message_board";
   }
   return "unknown";
 }
@@ -244,13 +316,22 @@ std::string default_class_name(ObjectKind kind) {
       return "Work Vehicle";
     case ObjectKind::kWorker:
       return "Worker";
+    case ObjectKind::kSpeedLimitSign:
+    case ObjectKind::kDigitalSpeedSign:
+      return "Regulatory Sign";
+    case ObjectKind::kAdvisoryPlaque:
+      return "Temporary Traffic Control Sign";
+    case ObjectKind::kMessageBoard:
+      return "Temporary Traffic Control Message Board";
     default:
       return {};
   }
 }
 
 const std::vector<std::string>& scenario_preset_names() {
-  static const std::vector<std::string> names = {"default", "short", "no-workzone", "two-zones"};
+  static const std::vector<std::string> names = {"default",     "short",        "no-workzone",
+                                                 "two-zones",   "speed-static", "speed-digital",
+                                                 "speed-board", "speed-mixed",  "speed-degraded"};
   return names;
 }
 
@@ -295,6 +376,37 @@ Result<ScenarioConfig> scenario_preset(const std::string& name, std::uint32_t se
     c.zones = {ZoneSpec{}, second};
     return c;
   }
+  if (name.rfind("speed-", 0) == 0) {
+    // 65 mph through one long zone; speed signs from the advance area on, 150 m apart (5 s), each legible
+    // for about 1.3-2 s.
+    c.speed_mps = 29.0;
+    ZoneSpec z;
+    z.start_m = 330.0;
+    z.warning_span_m = 200.0;
+    z.work_m = 0.0;  // set below from the number of signs
+    z.device_spacing_m = 15.0;
+    z.in_zone_sign_spacing_m = 0.0;  // keep the right shoulder for the speed signs
+    ScenarioConfig::SpeedSigns sp;
+    if (name == "speed-static")
+      sp.r2_1 = 4, sp.advisory = 1;
+    else if (name == "speed-digital")
+      sp.digital = 4, sp.advisory = 1;
+    else if (name == "speed-board")
+      sp.boards = 4;
+    else if (name == "speed-mixed")
+      sp.r2_1 = 2, sp.digital = 1, sp.boards = 1, sp.advisory = 1;
+    else if (name == "speed-degraded")
+      sp.r2_1 = 2, sp.digital = 2, sp.boards = 1, sp.advisory = 1;
+    else
+      return fail("unknown scenario '" + name + "'");
+    const int n = sp.r2_1 + sp.advisory + sp.digital + sp.boards;
+    z.work_m = std::max(150.0, sp.first_m + sp.spacing_m * n + 20.0);
+    c.zones = {z};
+    c.speed = sp;
+    c.duration_s =
+        (z.start_m + z.taper_m + z.work_m + z.termination_m + z.end_sign_after_m + 80.0) / c.speed_mps;
+    return c;
+  }
   std::string known;
   for (const auto& n : scenario_preset_names()) known += (known.empty() ? "" : ", ") + n;
   return fail("unknown scenario '" + name + "' (known: " + known + ")");
@@ -315,6 +427,13 @@ Scenario build_scenario(const ScenarioConfig& config) {
   // Objects beyond the route end are still visible in the last frames.
   const double visible_end = s.route_length_m() + 400.0;
   if (plain_from < s.route_length_m()) s.segments.push_back({"plain", plain_from, s.route_length_m(), -1});
+  const auto& sp = config.speed;
+  if (sp.r2_1 + sp.advisory + sp.digital + sp.boards > 0) {
+    // Its own stream, so drives without speed signs are unchanged by this feature.
+    Random speed_rng = Random::stream(config.seed, 6);
+    for (std::size_t i = 0; i < config.zones.size(); ++i)
+      add_speed_signs(s, speed_rng, sp, config.zones[i], static_cast<int>(i));
+  }
   Random scenery_rng = Random::stream(config.seed, 2);
   if (config.scenery) add_scenery(s, scenery_rng, visible_end);
   Random traffic_rng = Random::stream(config.seed, 3);
@@ -359,6 +478,8 @@ nlohmann::json scenario_to_json(const Scenario& s) {
     if (o.speed_mps != 0.0) j["speed_mps"] = o.speed_mps;
     if (o.depth != 0.0) j["depth"] = o.depth;
     if (!o.text.empty()) j["text"] = o.text;
+    if (!o.text_b.empty()) j["text_b"] = o.text_b;
+    if (o.speed_mph != 0) j["speed_mph"] = o.speed_mph;
     if (o.zone >= 0) j["zone"] = o.zone;
     if (o.role == ZoneRole::kAdvanceWarning) j["role"] = "advance_warning";
     if (o.role == ZoneRole::kChannelizer) j["role"] = "channelizer";

@@ -32,6 +32,13 @@ enum class ObjectKind {
   kBuilding,
   kPole,
   kTree,
+  // Speed-limit material (appended so existing kinds keep their values). Each is in the trace under the
+  // class a detector proposes for it; SceneObject::speed_mph is its value.
+  kSpeedLimitSign,  // white R2-1 "SPEED LIMIT NN"; variant bit 1: WORK ZONE plaque above, bit 2: FINES DOUBLE
+                    // below
+  kAdvisoryPlaque,  // yellow W13-1P "NN MPH" under a yellow warning diamond (the plaque is the labelled box)
+  kDigitalSpeedSign,  // white frame, SPEED LIMIT legend, LED dot-matrix digits on black with PWM flicker
+  kMessageBoard,      // PCMS trailer: two phases (text / text_b) alternating, LED dots, rolling-shutter bands
 };
 
 const char* kind_name(ObjectKind kind);
@@ -53,6 +60,9 @@ struct SceneObject {
   double elevation = 0.0;
   double depth = 0.0;         // buildings: extent along z (their side wall is drawn in perspective)
   std::string text;           // signs: lines separated by '\n'
+  std::string text_b;         // message boards: the second phase (empty = one phase)
+  int speed_mph = 0;          // speed signs: the value shown
+  double phase_s = 1.5;       // message boards: seconds per phase
   std::string class_name;     // trace class; empty = not a detector class
   std::uint32_t variant = 0;  // per-object appearance choice (colour, vest, ...) drawn from the seed
   int zone = -1;              // index into Scenario::config.zones, -1 when not part of a zone
@@ -89,6 +99,15 @@ struct ScenarioConfig {
   int traffic_cars = 1;      // cars ahead in the ego lane (slightly faster, so they pull away)
   bool scenery = true;       // buildings, poles, trees
   std::vector<ZoneSpec> zones = {ZoneSpec{}};
+  // Speed-limit signs (the speed-* presets): which kinds to place inside and ahead of each zone.
+  struct SpeedSigns {
+    int r2_1 = 0;             // static R2-1 signs
+    int advisory = 0;         // W13-1P plaques
+    int digital = 0;          // LED speed signs
+    int boards = 0;           // two-phase message boards
+    double first_m = -120.0;  // first sign relative to the zone start (negative: in the advance area)
+    double spacing_m = 150.0;
+  } speed;
 };
 
 /// A stretch of the route, for documentation and scenario.json.
@@ -106,7 +125,9 @@ struct Scenario {
   double route_length_m() const { return config.speed_mps * config.duration_s; }
 };
 
-/// Named presets: default (40 s, one zone), short (20 s, compact zone), no-workzone (40 s), two-zones (75 s).
+/// Named presets: default (40 s, one zone), short (20 s, compact zone), no-workzone (40 s), two-zones (75 s),
+/// and the speed-limit drives at 65 mph: speed-static, speed-digital, speed-board, speed-mixed,
+/// speed-degraded (the degradation itself is a RenderConfig choice, see speed_render_preset).
 Result<ScenarioConfig> scenario_preset(const std::string& name, std::uint32_t seed);
 const std::vector<std::string>& scenario_preset_names();
 

@@ -188,6 +188,115 @@ FramePerception TraceGenerator::frame(std::int64_t index, double fps) const {
   return p;
 }
 
+bool has_speed_signs(const Scenario& scenario) {
+  for (const SceneObject& o : scenario.objects)
+    if (o.speed_mph > 0) return true;
+  return false;
+}
+
+json speed_truth_json(const Scenario& scenario, const Camera& camera, double fps, double legible_px) {
+  const std::int64_t n = frame_count(scenario, fps);
+  const double min_px = legible_px * camera.height / 540.0;
+  json signs = json::array();
+  struct Posted {
+    double z;
+    int mph;
+  };
+  std::vector<Posted> posted;
+  double zone_end = std::numeric_limits<double>::infinity();
+  for (const SceneObject& o : scenario.objects)
+    if (o.role == ZoneRole::kEndOfZone) zone_end = std::min(zone_end, o.z);
+  int id = 0;
+  for (const SceneObject& o : scenario.objects) {
+    if (o.speed_mph <= 0) continue;
+    // Character height in metres on the face, as drawn in render.cpp.
+    double char_m = 0.40;
+    std::string kind = "r2_1";
+    bool regulatory = true;
+    if (o.kind == ObjectKind::kAdvisoryPlaque) char_m = 0.33, kind = "advisory_plaque", regulatory = false;
+    if (o.kind == ObjectKind::kDigitalSpeedSign) char_m = 0.56, kind = "digital_sign";
+    if (o.kind == ObjectKind::kMessageBoard) char_m = 0.46, kind = "message_board";
+    json boxes = json::array();
+    std::int64_t first = -1, last = -1, legible = -1;
+    for (std::int64_t k = 0; k < n; ++k) {
+      const double t = static_cast<double>(k) / fps;
+      const double z = camera_z_at(scenario, t);
+      const auto full = label_box(camera, o, z, t);
+      if (!full || full->area() <= 0.0) continue;
+      const cv::Rect2d vis = clip_to_frame(*full, camera);
+      if (vis.area() < 0.3 * full->area() || vis.height < 2.0) continue;
+      if (first < 0) first = k;
+      last = k;
+      const auto b = billboard(camera, o, z, t);
+      if (legible < 0 && b && char_m * b->s >= min_px) legible = k;
+      const auto r1 = [](double v) { return std::round(v * 10.0) / 10.0; };
+      boxes.push_back({k, r1(vis.x), r1(vis.y), r1(vis.width), r1(vis.height)});
+    }
+    json j = {{"id", id++},
+              {"kind", kind},
+              {"value_mph", o.speed_mph},
+              {"regulatory", regulatory},
+              {"text", o.text},
+              {"z", o.z},
+              {"first_frame", first},
+              {"last_frame", last},
+              {"first_legible_frame", legible},
+              {"boxes", std::move(boxes)}};
+    if (!o.text_b.empty()) j["text_b"] = o.text_b;
+    if (o.kind == ObjectKind::kSpeedLimitSign) {
+      j["work_zone_plaque"] = (o.variant & 1U) != 0;
+      j["fines_double_plaque"] = (o.variant & 2U) != 0;
+    }
+    signs.push_back(std::move(j));
+    if (regulatory) posted.push_back({o.z, o.speed_mph});
+  }
+  std::sort(posted.begin(), posted.end(), [](const Posted& a, const Posted& b) { return a.z < b.z; });
+  // The limit takes effect where its sign stands; the zone's end (the END ROAD WORK sign) ends it.
+  json limits = json::array();
+  const auto frame_at = [&](double z) {
+    return std::clamp<std::int64_t>(static_cast<std::int64_t>(std::ceil(z / scenario.config.speed_mps * fps)),
+                                    0, n);
+  };
+  for (std::size_t i = 0; i < posted.size(); ++i) {
+    const double until = std::min(i + 1 < posted.size() ? posted[i + 1].z : zone_end, zone_end);
+    const std::int64_t from = frame_at(posted[i].z), to = frame_at(until) - 1;
+    if (to >= from) limits.push_back({{"from_frame", from}, {"to_frame", to}, {"mph", posted[i].mph}});
+  }
+  return {{"fps", fps},
+          {"frames", n},
+          {"width", camera.width},
+          {"height", camera.height},
+          {"legible_px", legible_px},
+          {"signs", std::move(signs)},
+          {"posted_limit", std::move(limits)}};
+}
+
+RenderConfig speed_render_preset(const std::string& name, std::uint32_t seed) {
+  RenderConfig r;
+  if (name != "speed-degraded") return r;
+  Random rng = Random::stream(seed, 8);
+  r.noise_std = 5.0;
+  switch (rng.integer(0, 4)) {
+    case 0:
+      r.blur_sigma = rng.uniform(1.0, 1.6);
+      break;
+    case 1:
+      r.rain = rng.uniform(0.5, 1.0), r.blur_sigma = 0.7;
+      break;
+    case 2:
+      r.night = rng.uniform(0.6, 1.0), r.noise_std = 7.0;
+      break;
+    case 3:
+      r.glare = rng.uniform(0.5, 0.9);
+      break;
+    default:
+      r.blur_sigma = 1.0, r.rain = 0.4, r.night = 0.4;
+      break;
+  }
+  r.jpeg_quality = 60;
+  return r;
+}
+
 Status validate(const SynthConfig& c) {
   if (c.width < 64 || c.height < 64 || c.width > 7680 || c.height > 4320)
     return fail("synth: --width/--height must be in [64, 7680] x [64, 4320], got " + std::to_string(c.width) +
@@ -202,6 +311,11 @@ Status validate(const SynthConfig& c) {
     return fail("synth: --sensor-noise must be in [0, 64]");
   if (c.render.jpeg_quality < 0 || c.render.jpeg_quality > 100)
     return fail("synth: --jpeg-quality must be in [0, 100]");
+  if (!(c.render.blur_sigma >= 0.0 && c.render.blur_sigma <= 20.0))
+    return fail("synth: --blur must be in [0, 20] pixels");
+  for (const auto& [name, v] : {std::pair{"--rain", c.render.rain}, std::pair{"--night", c.render.night},
+                                std::pair{"--glare", c.render.glare}})
+    if (!(v >= 0.0 && v <= 1.0)) return fail(std::string("synth: ") + name + " must be in [0, 1]");
   const NoiseConfig& n = c.noise;
   if (!(n.miss >= 0.0 && n.miss <= 1.0)) return fail("synth: --noise-miss must be a probability in [0, 1]");
   if (!(n.false_positives >= 0.0 && n.false_positives <= 50.0))
@@ -245,6 +359,11 @@ Result<SynthSummary> run_synth(const SynthConfig& config, const std::string& out
       ground_truth_states(scenario, camera, config.fps, config.ground_truth);
   if (auto ok = write_json(dir / "ground_truth.json", ground_truth_json(states, config.clip_name)); !ok)
     return tl::unexpected(ok.error());
+
+  if (has_speed_signs(scenario)) {
+    if (auto ok = write_json(dir / "speed_truth.json", speed_truth_json(scenario, camera, config.fps)); !ok)
+      return tl::unexpected(ok.error());
+  }
 
   auto writer = PerceptionWriter::create((dir / "perception.jsonl").string());
   if (!writer) return tl::unexpected(writer.error());

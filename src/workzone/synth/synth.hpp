@@ -81,6 +81,15 @@ class TraceGenerator {
   NoiseConfig noise_;
 };
 
+/// Ground truth of the speed-limit material: every speed sign (kind, value, whether it is a legal limit,
+/// its box on every frame it is visible, the first frame its characters are legible) and the legally
+/// posted limit over time (in force from passing a regulatory sign until the next one or the END ROAD
+/// WORK sign). Characters count as legible from `legible_px` tall (for 540 rows, scaled).
+nlohmann::json speed_truth_json(const Scenario& scenario, const Camera& camera, double fps,
+                                double legible_px = 8.0);
+/// Whether the scenario has any speed-limit sign (speed_truth.json is written only then).
+bool has_speed_signs(const Scenario& scenario);
+
 struct SynthConfig {
   ScenarioConfig scenario;
   int width = 960;
@@ -102,9 +111,14 @@ struct SynthSummary {
   std::array<std::int64_t, 4> frames_in_state{};  // indexed by ZoneState
 };
 
+/// The rendering a preset implies: speed-degraded draws one of blur / rain / night / glare (or blur with
+/// one of the others) from the seed; every other preset is the clean default.
+RenderConfig speed_render_preset(const std::string& scenario_name, std::uint32_t seed);
+
 Status validate(const SynthConfig& config);
 
-/// Writes <out_dir>/{drive.mp4 (unless !write_video), ground_truth.json, perception.jsonl, scenario.json}.
+/// Writes <out_dir>/{drive.mp4 (unless !write_video), ground_truth.json, perception.jsonl, scenario.json},
+/// plus speed_truth.json when the scenario has speed signs.
 Result<SynthSummary> run_synth(const SynthConfig& config, const std::string& out_dir);
 
 }  // namespace workzone::synth

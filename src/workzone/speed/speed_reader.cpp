@@ -1,0 +1,347 @@
+#include "workzone/speed/speed_reader.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+#include <opencv2/imgproc.hpp>
+
+#include "workzone/speed/led_reconstruct.hpp"
+
+namespace workzone {
+namespace {
+
+double iou(const cv::Rect2f& a, const cv::Rect2f& b) {
+  const float inter = (a & b).area();
+  const float uni = a.area() + b.area() - inter;
+  return uni > 0 ? inter / uni : 0.0;
+}
+
+bool is_led(SignKind kind) { return kind == SignKind::kDigitalSign || kind == SignKind::kMessageBoard; }
+
+/// The candidate box grown by a small margin (detector boxes hug the sign face, and DB detection needs a
+/// little background around the outer text lines), clipped to the frame.
+cv::Rect crop_rect(const cv::Rect2f& box, cv::Size frame) {
+  const float m = 0.08F * std::max(box.width, box.height);
+  const cv::Rect r(cv::Rect2f(box.x - m, box.y - m, box.width + 2 * m, box.height + 2 * m));
+  return r & cv::Rect(0, 0, frame.width, frame.height);
+}
+
+/// Fraction of dark pixels (V < 70) in a region: an LED panel is mostly unlit background.
+double dark_fraction(const cv::Mat& bgr) {
+  if (bgr.empty()) return 0.0;
+  cv::Mat grey;
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  return static_cast<double>(cv::countNonZero(grey < 70)) / static_cast<double>(grey.total());
+}
+
+}  // namespace
+
+std::optional<SignKind> candidate_kind(const std::string& c) {
+  if (c == "Regulatory Sign") return SignKind::kR2_1;
+  if (c == "Temporary Traffic Control Message Board" || c == "Arrow Board") return SignKind::kMessageBoard;
+  if (c.rfind("Temporary Traffic Control Sign", 0) == 0) return SignKind::kStaticSign;
+  return std::nullopt;
+}
+
+std::vector<SpeedCandidate> speed_candidates(const std::vector<Detection>& detections, const cv::Mat& frame) {
+  std::vector<SpeedCandidate> out;
+  const cv::Rect2f bounds(0.0F, 0.0F, static_cast<float>(frame.cols), static_cast<float>(frame.rows));
+  for (const auto& d : detections) {
+    auto kind = candidate_kind(d.class_name);
+    if (!kind) continue;
+    const cv::Rect2f box = d.box & bounds;
+    if (box.width < 2 || box.height < 2) continue;
+    if (*kind == SignKind::kR2_1 && !frame.empty()) {
+      // A digital speed-limit sign is a white frame with the SPEED LIMIT legend on top and an LED panel
+      // below; the dark panel is what tells it from a printed R2-1.
+      const cv::Rect lower(cv::Rect2f(box.x + 0.15F * box.width, box.y + 0.5F * box.height, 0.7F * box.width,
+                                      0.4F * box.height));
+      const cv::Rect r = lower & cv::Rect(0, 0, frame.cols, frame.rows);
+      if (r.area() >= 4 && dark_fraction(frame(r)) > 0.55) *kind = SignKind::kDigitalSign;
+    }
+    out.push_back({box, *kind});
+  }
+  return out;
+}
+
+struct SpeedReader::Job {
+  std::int64_t frame = 0;
+  double time_sec = 0.0;
+  struct Item {
+    cv::Rect2f box;
+    cv::Point origin;  // crop's top-left in the frame
+    SignKind kind = SignKind::kUnknown;
+    int candidate = -1;
+    std::vector<cv::Mat> crops;  // owned copies; several consecutive frames for LED signs
+  };
+  std::vector<Item> items;
+  cv::Mat full_frame;  // owned copy, only when a full-frame pass is due
+  std::int64_t full_frame_index = 0;
+  double full_frame_time = 0.0;
+};
+
+struct SpeedReader::Worker {
+  std::mutex mutex;
+  std::condition_variable wake;
+  std::optional<Job> pending;
+  bool busy = false;
+  bool stop = false;
+  std::vector<SpeedReading> done;
+  SpeedReaderStats stats;
+  std::thread thread;
+};
+
+Result<std::unique_ptr<SpeedReader>> SpeedReader::create(std::shared_ptr<InferenceRuntime> runtime,
+                                                         const SpeedConfig& config, SpeedReaderMode mode) {
+  auto ocr = Ocr::load(std::move(runtime), config.ocr);
+  if (!ocr) return tl::unexpected(ocr.error());
+  std::unique_ptr<SpeedReader> r(new SpeedReader(config, mode, std::make_unique<Ocr>(std::move(*ocr))));
+  return r;
+}
+
+SpeedReader::SpeedReader(const SpeedConfig& config, SpeedReaderMode mode, std::unique_ptr<Ocr> ocr)
+    : config_(config), mode_(mode), ocr_(std::move(ocr)) {
+  reader_ = std::make_unique<SignReader>(*ocr_, config_.ocr);
+  if (mode_ != SpeedReaderMode::kAsync) return;
+  worker_ = std::make_unique<Worker>();
+  worker_->thread = std::thread([this] {
+    Worker& w = *worker_;
+    using Clock = std::chrono::steady_clock;
+    const auto period = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(1.0 / std::max(0.1, config_.ocr_hz)));
+    Clock::time_point next_start = Clock::now();
+    std::unique_lock lock(w.mutex);
+    while (true) {
+      w.wake.wait(lock, [&] { return w.stop || w.pending.has_value(); });
+      if (w.stop) break;
+      if (Clock::now() < next_start) {
+        // Too early for the next pass: wait, letting the caller refresh the mailbox meanwhile, so the pass
+        // reads the freshest candidates rather than the ones that happened to arrive first.
+        w.wake.wait_until(lock, next_start, [&] { return w.stop; });
+        continue;
+      }
+      Job job = std::move(*w.pending);
+      w.pending.reset();
+      w.busy = true;
+      lock.unlock();
+      next_start = Clock::now() + period;
+      std::vector<SpeedReading> out;
+      SpeedReaderStats s;
+      run_job(job, out, s);
+      lock.lock();
+      for (auto& r : out) w.done.push_back(std::move(r));
+      w.stats.passes += s.passes;
+      w.stats.full_passes += s.full_passes;
+      w.stats.crops_read += s.crops_read;
+      w.stats.errors += s.errors;
+      w.stats.ocr_seconds += s.ocr_seconds;
+      w.busy = false;
+      w.wake.notify_all();
+    }
+  });
+}
+
+SpeedReader::~SpeedReader() {
+  if (!worker_) return;
+  {
+    std::lock_guard lock(worker_->mutex);
+    worker_->stop = true;
+  }
+  worker_->wake.notify_all();
+  worker_->thread.join();
+}
+
+void SpeedReader::submit(std::int64_t frame, double time_sec, const cv::Mat& native,
+                         const std::vector<SpeedCandidate>& candidates) {
+  const std::int64_t k = sync_stats_.submitted++;
+  const cv::Size size = native.size();
+  if (native.empty()) return;
+
+  // LED history every frame (cheap: a few small crops), so a pass has consecutive frames to pool.
+  std::vector<int> led_of(candidates.size(), -1);
+  if (config_.led_frames > 1) {
+    std::vector<bool> used(led_.size(), false);
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      const auto& c = candidates[i];
+      if (!is_led(c.kind) || c.box.height < config_.min_candidate_px) continue;
+      const cv::Rect r = crop_rect(c.box, size);
+      if (r.area() <= 0) continue;
+      int best = -1;
+      double best_iou = 0.3;
+      for (std::size_t h = 0; h < led_.size(); ++h) {
+        const double v = iou(led_[h].box, c.box);
+        if (!used[h] && v >= best_iou) best = static_cast<int>(h), best_iou = v;
+      }
+      if (best < 0) {
+        led_.push_back({c.box, {}, frame});
+        used.push_back(false);
+        best = static_cast<int>(led_.size() - 1);
+      }
+      used[static_cast<std::size_t>(best)] = true;
+      auto& h = led_[static_cast<std::size_t>(best)];
+      h.box = c.box;
+      h.last_frame = frame;
+      h.crops.push_back(native(r).clone());
+      if (h.crops.size() > static_cast<std::size_t>(config_.led_frames)) h.crops.erase(h.crops.begin());
+      led_of[i] = best;
+    }
+    std::erase_if(led_, [&](const LedHistory& h) { return frame - h.last_frame > 10; });
+    // Indices into led_ may have shifted after erase_if; rebuild by box identity.
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      if (led_of[i] < 0) continue;
+      led_of[i] = -1;
+      for (std::size_t h = 0; h < led_.size(); ++h)
+        if (led_[h].last_frame == frame && led_[h].box == candidates[i].box) led_of[i] = static_cast<int>(h);
+    }
+  }
+
+  bool candidates_due = true, full_due = false;
+  if (mode_ == SpeedReaderMode::kSync) {
+    candidates_due = k % config_.sync_every == 0;
+    full_due = config_.full_frame_every > 0 && k % config_.full_frame_every == 0;
+  } else if (config_.full_frame_hz > 0.0) {
+    const double now =
+        std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    if (now - last_full_time_ >= 1.0 / config_.full_frame_hz) {
+      full_due = true;
+      last_full_time_ = now;
+    }
+  }
+  if (!candidates_due && !full_due) return;
+
+  Job job;
+  job.frame = frame;
+  job.time_sec = time_sec;
+  if (candidates_due) {
+    std::vector<std::size_t> order;
+    for (std::size_t i = 0; i < candidates.size(); ++i)
+      if (candidates[i].box.height >= config_.min_candidate_px) order.push_back(i);
+    // Largest first: near signs are the legible ones, and the cap drops the far, unreadable ones.
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return candidates[a].box.area() > candidates[b].box.area();
+    });
+    if (order.size() > static_cast<std::size_t>(config_.max_candidates))
+      order.resize(static_cast<std::size_t>(config_.max_candidates));
+    for (std::size_t i : order) {
+      const cv::Rect r = crop_rect(candidates[i].box, size);
+      if (r.area() <= 0) continue;
+      Job::Item item{candidates[i].box, r.tl(), candidates[i].kind, static_cast<int>(i), {}};
+      if (led_of[i] >= 0)
+        item.crops = led_[static_cast<std::size_t>(led_of[i])].crops;
+      else
+        item.crops.push_back(native(r).clone());
+      job.items.push_back(std::move(item));
+    }
+  }
+  if (full_due) {
+    job.full_frame = native.clone();
+    job.full_frame_index = frame;
+    job.full_frame_time = time_sec;
+  }
+  if (job.items.empty() && job.full_frame.empty()) return;
+
+  if (mode_ == SpeedReaderMode::kSync) {
+    run_job(job, ready_, sync_stats_);
+    return;
+  }
+  {
+    std::lock_guard lock(worker_->mutex);
+    if (worker_->pending) {
+      ++worker_->stats.jobs_replaced;
+      // A due full-frame pass survives being overtaken by a candidates-only job.
+      if (job.full_frame.empty() && !worker_->pending->full_frame.empty()) {
+        job.full_frame = std::move(worker_->pending->full_frame);
+        job.full_frame_index = worker_->pending->full_frame_index;
+        job.full_frame_time = worker_->pending->full_frame_time;
+      }
+    }
+    worker_->pending = std::move(job);
+  }
+  worker_->wake.notify_all();
+}
+
+void SpeedReader::run_job(Job& job, std::vector<SpeedReading>& out, SpeedReaderStats& stats) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!job.items.empty()) ++stats.passes;
+  for (auto& item : job.items) {
+    cv::Mat image = item.crops.back();
+    if (item.crops.size() > 1) image = pool_crops(align_crops(item.crops), LedPooling::kMax);
+    auto r = reader_->read_crop(image, item.kind);
+    ++stats.crops_read;
+    if (!r) {
+      ++stats.errors;
+      spdlog::warn("speed: OCR failed on a candidate of frame {}: {}", job.frame, r.error().message);
+      continue;
+    }
+    SpeedReading reading;
+    reading.frame = job.frame;
+    reading.time_sec = job.time_sec;
+    reading.box = item.box;
+    reading.kind = item.kind;
+    reading.candidate = item.candidate;
+    reading.reading = std::move(*r);
+    // Crop pixels -> frame pixels (the pooled image has the size of the middle crop, close enough).
+    reading.reading.box.x += static_cast<float>(item.origin.x);
+    reading.reading.box.y += static_cast<float>(item.origin.y);
+    out.push_back(std::move(reading));
+  }
+  if (!job.full_frame.empty()) {
+    ++stats.full_passes;
+    auto r = reader_->read_frame(job.full_frame);
+    if (!r) {
+      ++stats.errors;
+      spdlog::warn("speed: full-frame OCR failed on frame {}: {}", job.full_frame_index, r.error().message);
+    } else {
+      for (auto& sr : *r) {
+        if (sr.parsed.cls == ReadingClass::kNone && sr.parsed.cue == ZoneCue::kNone) continue;
+        SpeedReading reading;
+        reading.frame = job.full_frame_index;
+        reading.time_sec = job.full_frame_time;
+        reading.box = sr.box;
+        reading.kind = SignKind::kUnknown;
+        reading.full_frame = true;
+        reading.reading = std::move(sr);
+        out.push_back(std::move(reading));
+      }
+    }
+  }
+  stats.ocr_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::vector<SpeedReading> SpeedReader::poll() {
+  std::vector<SpeedReading> out;
+  if (!worker_) {
+    out.swap(ready_);
+    return out;
+  }
+  std::lock_guard lock(worker_->mutex);
+  out.swap(worker_->done);
+  return out;
+}
+
+void SpeedReader::drain() {
+  if (!worker_) return;
+  std::unique_lock lock(worker_->mutex);
+  worker_->wake.wait(lock, [&] { return !worker_->pending && !worker_->busy; });
+}
+
+SpeedReaderStats SpeedReader::stats() const {
+  SpeedReaderStats s = sync_stats_;
+  if (worker_) {
+    std::lock_guard lock(worker_->mutex);
+    s.passes = worker_->stats.passes;
+    s.full_passes = worker_->stats.full_passes;
+    s.crops_read = worker_->stats.crops_read;
+    s.errors = worker_->stats.errors;
+    s.ocr_seconds = worker_->stats.ocr_seconds;
+    s.jobs_replaced = worker_->stats.jobs_replaced;
+  }
+  return s;
+}
+
+}  // namespace workzone

@@ -1,0 +1,110 @@
+#pragma once
+// The speed-reading stage: OCR on sign candidates (and now and then on the whole frame), decoupled from the
+// per-frame loop. Live sources use a worker thread with a one-slot mailbox, so the loop never waits for
+// OCR; replay and offline runs read inline on every k-th frame, so their results are reproducible.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "workzone/core/result.hpp"
+#include "workzone/core/types.hpp"
+#include "workzone/speed/ocr.hpp"
+#include "workzone/speed/sign_reader.hpp"
+#include "workzone/speed/speed_reader_config.hpp"
+
+namespace workzone {
+
+/// A region worth reading, in native-frame pixels.
+struct SpeedCandidate {
+  cv::Rect2f box;
+  SignKind kind = SignKind::kStaticSign;
+};
+
+/// Maps detector classes to the kind of sign the crop shows; nullopt for classes that carry no text.
+/// "Regulatory Sign" is a white rectangle: an R2-1 (whose bare numeral is its limit) or, when its lower
+/// part is dark, a digital speed-limit sign.
+std::optional<SignKind> candidate_kind(const std::string& class_name);
+
+/// The frame's candidates from its detections (boxes clipped to the frame). Regulatory signs whose lower
+/// half is mostly dark become kDigitalSign, which needs the frame's pixels.
+std::vector<SpeedCandidate> speed_candidates(const std::vector<Detection>& detections, const cv::Mat& frame);
+
+/// One finished reading: which frame it was taken from, where, and what it says.
+struct SpeedReading {
+  std::int64_t frame = 0;
+  double time_sec = 0.0;
+  cv::Rect2f box;  // native-frame pixels: the candidate box, or the text group's box for full-frame reads
+  SignKind kind = SignKind::kUnknown;
+  bool full_frame = false;  // from the full-frame text-detection pass, not a candidate
+  int candidate = -1;       // index into the submitted candidates (-1 for full-frame readings)
+  SignReading reading;
+};
+
+enum class SpeedReaderMode {
+  kSync,   // inline on every sync_every-th submitted frame: deterministic
+  kAsync,  // worker thread at ocr_hz on the freshest candidates: never blocks the caller
+};
+
+struct SpeedReaderStats {
+  std::int64_t submitted = 0;      // frames given to submit()
+  std::int64_t passes = 0;         // candidate passes run
+  std::int64_t full_passes = 0;    // full-frame passes run
+  std::int64_t crops_read = 0;     // candidate crops OCR'd
+  std::int64_t jobs_replaced = 0;  // async: pending jobs overwritten by a fresher frame before the worker
+  std::int64_t errors = 0;         // OCR errors (the pass is skipped; the run goes on)
+  double ocr_seconds = 0.0;        // time inside OCR
+};
+
+class SpeedReader {
+ public:
+  /// Loads the OCR models; an error when they are missing or broken (callers then run without speed).
+  static Result<std::unique_ptr<SpeedReader>> create(std::shared_ptr<InferenceRuntime> runtime,
+                                                     const SpeedConfig& config, SpeedReaderMode mode);
+  ~SpeedReader();
+  SpeedReader(const SpeedReader&) = delete;
+  SpeedReader& operator=(const SpeedReader&) = delete;
+
+  /// Hands over one frame. Copies what it needs (crops of the candidates, the whole frame only when a
+  /// full-frame pass is due), so `native_frame` may be reused right after. Async: never blocks; a job still
+  /// waiting for the worker is replaced. Sync: reads inline when this frame is due.
+  void submit(std::int64_t frame, double time_sec, const cv::Mat& native_frame,
+              const std::vector<SpeedCandidate>& candidates);
+  /// Readings finished since the last poll, oldest first.
+  std::vector<SpeedReading> poll();
+  /// Async: waits until the worker is idle and the mailbox is empty (end of a finite input), so the last
+  /// readings are not lost. Sync: no-op.
+  void drain();
+
+  SpeedReaderMode mode() const { return mode_; }
+  SpeedReaderStats stats() const;
+
+  struct Job;
+  struct Worker;
+
+ private:
+  SpeedReader(const SpeedConfig& config, SpeedReaderMode mode, std::unique_ptr<Ocr> ocr);
+  void run_job(Job& job, std::vector<SpeedReading>& out, SpeedReaderStats& stats);
+
+  SpeedConfig config_;
+  SpeedReaderMode mode_;
+  std::unique_ptr<Ocr> ocr_;
+  std::unique_ptr<SignReader> reader_;
+  // Recent crops per LED candidate (caller thread only), for the multi-frame reconstruction.
+  struct LedHistory {
+    cv::Rect2f box;
+    std::vector<cv::Mat> crops;
+    std::int64_t last_frame = 0;
+  };
+  std::vector<LedHistory> led_;
+  std::int64_t last_full_submit_ = -1000000;
+  double last_full_time_ = -1e9;
+  std::unique_ptr<Worker> worker_;  // async only
+  // Sync-mode state (caller thread only).
+  std::vector<SpeedReading> ready_;
+  SpeedReaderStats sync_stats_;
+};
+
+}  // namespace workzone

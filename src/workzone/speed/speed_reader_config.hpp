@@ -1,0 +1,49 @@
+#pragma once
+// Configuration of the speed-limit stage as a whole (YAML section `speed`): when and where OCR runs, plus
+// the OCR models and the temporal confirmation rules.
+#include <type_traits>
+
+#include "workzone/speed/ocr_config.hpp"
+#include "workzone/speed/speed_config.hpp"
+
+namespace workzone {
+
+struct SpeedConfig {
+  // Off skips loading the OCR models entirely (timeline speed columns stay empty).
+  bool enabled = true;
+  // Live sources: the worker thread starts a candidate OCR pass at most this often. Each pass reads the
+  // freshest candidates; 3 Hz gives a sign legible for 1.5 s about 4 readings (min_readings is 2).
+  double ocr_hz = 3.0;
+  // Live sources: a full-frame text-detection pass this often, for signs no detector proposed. It costs
+  // ~100 ms at det_max_side 960, so it stays rare.
+  double full_frame_hz = 0.25;
+  // Replay/offline runs are synchronous and deterministic: candidates are read on every k-th processed
+  // frame (30 fps / 5 = 6 readings per second of media) and the full frame every full_frame_every-th.
+  int sync_every = 5;
+  int full_frame_every = 150;  // 0 = never
+  // Candidates whose box is shorter than this (native pixels) are not read: below ~16 px the numeral of an
+  // R2-1 is ~6 px tall and OCR output is noise that only dilutes the track's agreement.
+  double min_candidate_px = 16.0;
+  int max_candidates = 6;  // per pass, largest first: bounds the cost of a pass on busy frames
+  // LED boards and digital signs: this many consecutive crops are aligned and max-pooled before OCR
+  // (max measured best on banded sequences: 7/20 exact vs 0/20 for the median). 1 = no reconstruction.
+  int led_frames = 4;
+  OcrConfig ocr;
+  SpeedConfirmConfig confirm;
+};
+
+template <typename V, typename C>
+void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, SpeedConfig> {
+  v.flag("enabled", c.enabled);
+  v.number("ocr_hz", c.ocr_hz, 0.1, 60.0);
+  v.number("full_frame_hz", c.full_frame_hz, 0.0, 10.0);
+  v.integer("sync_every", c.sync_every, 1, 1000);
+  v.integer("full_frame_every", c.full_frame_every, 0, 100000);
+  v.number("min_candidate_px", c.min_candidate_px, 0.0, 1000.0);
+  v.integer("max_candidates", c.max_candidates, 1, 64);
+  v.integer("led_frames", c.led_frames, 1, 16);
+  v.section("ocr", [&](auto& s) { visit_fields(s, c.ocr); });
+  v.section("confirm", [&](auto& s) { visit_fields(s, c.confirm); });
+}
+
+}  // namespace workzone

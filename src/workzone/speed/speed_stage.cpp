@@ -1,0 +1,163 @@
+#include "workzone/speed/speed_stage.hpp"
+
+#include <cmath>
+
+namespace workzone {
+namespace {
+
+double iou(const cv::Rect2f& a, const cv::Rect2f& b) {
+  const float inter = (a & b).area();
+  const float uni = a.area() + b.area() - inter;
+  return uni > 0 ? inter / uni : 0.0;
+}
+
+nlohmann::json opt_json(const std::optional<int>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+nlohmann::json box_json(const cv::Rect2f& b) {
+  return {std::lround(b.x), std::lround(b.y), std::lround(b.width), std::lround(b.height)};
+}
+
+}  // namespace
+
+SpeedColumns speed_columns(const SpeedLimitState& s) {
+  SpeedColumns c;
+  c.speed_limit_mph = s.speed_limit_mph;
+  if (s.speed_limit_mph) {
+    c.speed_source = to_string(s.source);
+    c.speed_confidence = std::round(s.confidence * 1000.0) / 1000.0;
+    c.speed_confirmed_frame = s.frame_confirmed;
+  }
+  c.pending_limit_mph = s.pending_limit_mph;
+  c.advisory_mph = s.advisory_mph;
+  if (s.conditional_limit_mph)
+    c.conditional = std::to_string(*s.conditional_limit_mph) + " " + s.conditional;  // "45 workers_present"
+  return c;
+}
+
+SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image, ZoneState zone) {
+  SpeedStepOutput out;
+  const std::vector<SpeedCandidate> candidates = speed_candidates(p.detections, image);
+  reader_->submit(p.frame, p.time_sec, image, candidates);
+  std::vector<SpeedReading> readings = reader_->poll();
+  readings_ += static_cast<std::int64_t>(readings.size());
+
+  // Every candidate is observed every frame (the track's frame count is the 15-frame rule); a reading is
+  // attached to the candidate it was taken from: the same index when it is from this frame (sync mode),
+  // otherwise the best-overlapping candidate of the same kind now (async: the sign moved meanwhile).
+  std::vector<SignObservation> obs;
+  obs.reserve(candidates.size());
+  // Candidates start being tracked at 3/4 of the reading size: a track's kind is fixed when it starts, and
+  // below that the digital-sign test (dark LED panel) has too few pixels to be reliable.
+  std::vector<int> obs_of(candidates.size(), -1);
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (candidates[i].box.height < 0.75 * config_.min_candidate_px) continue;
+    obs_of[i] = static_cast<int>(obs.size());
+    obs.push_back({candidates[i].box, candidates[i].kind, std::nullopt, 0.0F});
+  }
+  const auto attach = [&](std::size_t i, const SpeedReading& r) {
+    if (obs[i].reading && obs[i].confidence >= r.reading.confidence) return;
+    obs[i].reading = r.reading.parsed;
+    obs[i].confidence = r.reading.confidence;
+  };
+  for (const auto& r : readings) {
+    const auto& parsed = r.reading.parsed;
+    out.readings.push_back({{"frame", r.frame},
+                            {"used_frame", p.frame},
+                            {"kind", to_string(r.kind)},
+                            {"full_frame", r.full_frame},
+                            {"text", r.reading.text},
+                            {"class", to_string(parsed.cls)},
+                            {"value_mph", opt_json(parsed.value_mph)},
+                            {"confidence", std::round(r.reading.confidence * 1000.0F) / 1000.0F},
+                            {"colour", to_string(r.reading.colour)},
+                            {"box", box_json(r.box)}});
+    if (!r.full_frame && r.frame == p.frame && r.candidate >= 0 &&
+        static_cast<std::size_t>(r.candidate) < obs_of.size() &&
+        obs_of[static_cast<std::size_t>(r.candidate)] >= 0) {
+      attach(static_cast<std::size_t>(obs_of[static_cast<std::size_t>(r.candidate)]), r);
+      continue;
+    }
+    int best = -1;
+    double best_iou = r.full_frame ? 0.05 : 0.2;
+    for (std::size_t i = 0; i < obs.size(); ++i) {
+      if (!r.full_frame && obs[i].kind != r.kind) continue;
+      const double v = iou(r.box, obs[i].box);
+      if (v > best_iou) best = static_cast<int>(i), best_iou = v;
+    }
+    if (best >= 0) {
+      attach(static_cast<std::size_t>(best), r);
+    } else if (r.full_frame && (parsed.value_mph || parsed.cue != ZoneCue::kNone)) {
+      // Text no detector proposed: its own observation. It is seen only on full-frame passes, so it rarely
+      // reaches the 15-frame rule; its zone cues are still reported.
+      obs.push_back({r.box, SignKind::kUnknown, parsed, r.reading.confidence});
+    }
+  }
+
+  std::vector<int> ids;
+  const std::vector<SignDecision> decisions = tracker_.update(p.frame, obs, &ids);
+
+  for (std::size_t i = 0; i < obs.size() && i < ids.size(); ++i) {
+    if (!obs[i].reading || obs[i].reading->cue == ZoneCue::kNone) continue;
+    const int cue = static_cast<int>(obs[i].reading->cue);
+    if (!cues_emitted_.insert({ids[i], cue}).second) continue;
+    // Zone cues from text are reported only; the temporal state machine is driven by the detector's cues.
+    out.events.push_back({{"type", "zone_cue"},
+                          {"frame", p.frame},
+                          {"time_sec", p.time_sec},
+                          {"cue", to_string(obs[i].reading->cue)},
+                          {"text", obs[i].reading->normalized},
+                          {"track_id", ids[i]},
+                          {"box", box_json(obs[i].box)}});
+  }
+
+  const auto write_events = [&](const std::vector<SpeedEvent>& events, const SignDecision* d) {
+    for (const auto& e : events) {
+      const auto& s = limits_.state();
+      nlohmann::json j = {{"type", "speed_limit"},
+                          {"frame", p.frame},
+                          {"time_sec", p.time_sec},
+                          {"field", e.field},
+                          {"from", opt_json(e.from)},
+                          {"to", opt_json(e.to)},
+                          {"speed_limit_mph", opt_json(s.speed_limit_mph)},
+                          {"pending_limit_mph", opt_json(s.pending_limit_mph)},
+                          {"advisory_mph", opt_json(s.advisory_mph)},
+                          {"reason", e.reason}};
+      if (d) {
+        j["track_id"] = d->track_id;
+        j["source"] = to_string(d->source);
+        j["confidence"] = std::round(d->confidence * 1000.0) / 1000.0;
+        for (std::size_t i = 0; i < obs.size() && i < ids.size(); ++i)
+          if (ids[i] == d->track_id) j["box"] = box_json(obs[i].box);
+      }
+      if (e.field == "speed_limit_mph" && e.to) ++limits_confirmed_;
+      out.events.push_back(std::move(j));
+    }
+  };
+  // One decision at a time, so each event names the sign (track and box) that caused it. Every sign's
+  // decision is also an event of its own: a second sign confirming the limit already in force changes no
+  // field, but it is still a sign that was read (the evaluation scores signs).
+  for (const auto& d : decisions) {
+    nlohmann::json j = {{"type", "speed_sign"},
+                        {"frame", p.frame},
+                        {"time_sec", p.time_sec},
+                        {"track_id", d.track_id},
+                        {"class", to_string(d.cls)},
+                        {"value_mph", d.value_mph},
+                        {"source", to_string(d.source)},
+                        {"confidence", std::round(d.confidence * 1000.0) / 1000.0},
+                        {"reason", d.reason}};
+    if (!d.condition.empty()) j["condition"] = d.condition;
+    for (std::size_t i = 0; i < obs.size() && i < ids.size(); ++i)
+      if (ids[i] == d.track_id) j["box"] = box_json(obs[i].box);
+    out.events.push_back(std::move(j));
+    write_events(limits_.update(p.frame, {d}, zone), &d);
+  }
+  write_events(limits_.update(p.frame, {}, zone), nullptr);
+  out.columns = speed_columns(limits_.state());
+  return out;
+}
+
+}  // namespace workzone

@@ -1,0 +1,54 @@
+#pragma once
+// The speed stage of the per-frame loop: candidates from the frame's detections go to the SpeedReader;
+// its readings, attached to this frame's candidates, feed the SignTracker, whose decisions drive the
+// law-aware SpeedLimitTracker. Kept out of the runner so it is testable without a video.
+#include <cstdint>
+#include <memory>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include "workzone/core/types.hpp"
+#include "workzone/output/timeline_writer.hpp"
+#include "workzone/speed/sign_tracker.hpp"
+#include "workzone/speed/speed_limit_state.hpp"
+#include "workzone/speed/speed_reader.hpp"
+
+namespace workzone {
+
+struct SpeedStepOutput {
+  SpeedColumns columns;                  // for this frame's timeline row and overlay
+  std::vector<nlohmann::json> events;    // speed_limit, speed_sign and zone_cue events, for events.jsonl
+  std::vector<nlohmann::json> readings;  // every OCR reading that arrived (diagnostics: speed_readings.jsonl)
+};
+
+class SpeedStage {
+ public:
+  SpeedStage(std::unique_ptr<SpeedReader> reader, const SpeedConfig& config)
+      : reader_(std::move(reader)), config_(config), tracker_(config.confirm) {}
+
+  /// One processed frame. `zone` is the temporal core's state for this frame (a zone end clears limits).
+  SpeedStepOutput step(const FramePerception& perception, const cv::Mat& native_frame, ZoneState zone);
+
+  int limits_confirmed() const { return limits_confirmed_; }
+  std::int64_t readings() const { return readings_; }
+  SpeedReader& reader() { return *reader_; }
+
+ private:
+  std::unique_ptr<SpeedReader> reader_;
+  SpeedConfig config_;
+  SignTracker tracker_;
+  SpeedLimitTracker limits_;
+  std::set<std::pair<int, int>> cues_emitted_;  // (track, cue) pairs already reported
+  int limits_confirmed_ = 0;
+  std::int64_t readings_ = 0;
+};
+
+/// The SpeedColumns of a speed state (empty fields where nothing is known).
+SpeedColumns speed_columns(const SpeedLimitState& state);
+
+}  // namespace workzone

@@ -1,0 +1,291 @@
+// The speed stage: candidate selection, the SpeedReader's two modes, and SpeedStage end to end on frames
+// rendered by the synthetic drive generator.
+#include <algorithm>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "workzone/speed/speed_eval.hpp"
+#include "workzone/speed/speed_reader.hpp"
+#include "workzone/speed/speed_stage.hpp"
+#include "workzone/synth/synth.hpp"
+
+namespace workzone {
+namespace {
+
+bool models_present() {
+  const auto dir = std::filesystem::path(ocr_model_dir(OcrConfig{}));
+  return std::filesystem::exists(dir / "ch_PP-OCRv4_rec_infer.onnx") &&
+         std::filesystem::exists(dir / "ch_PP-OCRv4_det_infer.onnx") &&
+         std::filesystem::exists(dir / "ppocr_keys_v1.txt");
+}
+
+#define REQUIRE_MODELS() \
+  if (!models_present()) \
+  GTEST_SKIP() << "PP-OCR models missing in " << ocr_model_dir(OcrConfig{}) << " (run scripts/setup.sh)"
+
+TEST(SpeedCandidates, ClassesMapToSignKinds) {
+  EXPECT_EQ(candidate_kind("Regulatory Sign"), SignKind::kR2_1);
+  EXPECT_EQ(candidate_kind("Temporary Traffic Control Sign"), SignKind::kStaticSign);
+  EXPECT_EQ(candidate_kind("Temporary Traffic Control Sign: left arrow"), SignKind::kStaticSign);
+  EXPECT_EQ(candidate_kind("Temporary Traffic Control Message Board"), SignKind::kMessageBoard);
+  EXPECT_EQ(candidate_kind("Arrow Board"), SignKind::kMessageBoard);
+  EXPECT_FALSE(candidate_kind("Cone").has_value());
+  EXPECT_FALSE(candidate_kind("Worker").has_value());
+}
+
+TEST(SpeedCandidates, DarkLowerHalfMakesADigitalSign) {
+  cv::Mat frame(200, 300, CV_8UC3, cv::Scalar(90, 120, 90));
+  cv::rectangle(frame, cv::Rect(20, 20, 60, 90), cv::Scalar(245, 245, 245), cv::FILLED);  // printed R2-1
+  cv::rectangle(frame, cv::Rect(150, 20, 60, 90), cv::Scalar(245, 245, 245), cv::FILLED);
+  cv::rectangle(frame, cv::Rect(155, 65, 50, 40), cv::Scalar(15, 15, 15), cv::FILLED);  // LED panel
+  const std::vector<Detection> dets = {{"Regulatory Sign", 0.9F, cv::Rect2f(20, 20, 60, 90)},
+                                       {"Regulatory Sign", 0.9F, cv::Rect2f(150, 20, 60, 90)},
+                                       {"Cone", 0.9F, cv::Rect2f(100, 150, 10, 20)},
+                                       {"Arrow Board", 0.9F, cv::Rect2f(250, 150, 80, 40)}};
+  const auto c = speed_candidates(dets, frame);
+  ASSERT_EQ(c.size(), 3U);
+  EXPECT_EQ(c[0].kind, SignKind::kR2_1);
+  EXPECT_EQ(c[1].kind, SignKind::kDigitalSign);
+  EXPECT_EQ(c[2].kind, SignKind::kMessageBoard);
+  EXPECT_FLOAT_EQ(c[2].box.width, 50.0F) << "boxes are clipped to the frame";
+}
+
+/// Frames of one generated drive around one sign, with its clean detections.
+struct Clip {
+  synth::Scenario scenario;
+  nlohmann::json sign;
+  std::vector<cv::Mat> frames;
+  std::vector<FramePerception> perception;
+};
+
+Clip render_clip(const std::string& preset, std::uint32_t seed, const std::string& kind, int max_frames) {
+  Clip clip;
+  auto config = synth::scenario_preset(preset, seed);
+  EXPECT_TRUE(config.has_value());
+  clip.scenario = synth::build_scenario(*config);
+  const synth::Camera cam = synth::Camera::for_size(960, 540);
+  const auto truth = synth::speed_truth_json(clip.scenario, cam, 30.0);
+  for (const auto& s : truth["signs"])
+    if (s["kind"] == kind) {
+      clip.sign = s;
+      break;
+    }
+  EXPECT_FALSE(clip.sign.is_null()) << "no " << kind << " in " << preset;
+  if (clip.sign.is_null()) return clip;
+  synth::Renderer renderer(clip.scenario, cam, synth::RenderConfig{});
+  const synth::TraceGenerator trace(clip.scenario, cam, synth::TraceConfig{}, synth::NoiseConfig::none());
+  const std::int64_t last = clip.sign["last_frame"].get<std::int64_t>();
+  const std::int64_t first = std::max<std::int64_t>(0, last - max_frames + 1);
+  for (std::int64_t k = first; k <= last; ++k) {
+    cv::Mat img;
+    renderer.render(static_cast<double>(k) / 30.0, img);
+    clip.frames.push_back(img);
+    clip.perception.push_back(trace.frame(k, 30.0));
+  }
+  return clip;
+}
+
+std::unique_ptr<SpeedReader> make_reader(SpeedReaderMode mode, const SpeedConfig& config = {}) {
+  auto runtime = InferenceRuntime::create();
+  EXPECT_TRUE(runtime) << runtime.error().message;
+  auto reader = SpeedReader::create(*runtime, config, mode);
+  EXPECT_TRUE(reader) << reader.error().message;
+  return reader ? std::move(*reader) : nullptr;
+}
+
+TEST(SpeedReader, MissingModelsAreAnError) {
+  SpeedConfig config;
+  config.ocr.model_dir = "/nonexistent/ppocr";
+  auto runtime = InferenceRuntime::create();
+  if (!runtime) GTEST_SKIP() << runtime.error().message;
+  auto reader = SpeedReader::create(*runtime, config, SpeedReaderMode::kSync);
+  ASSERT_FALSE(reader);
+  EXPECT_NE(reader.error().message.find("/nonexistent/ppocr"), std::string::npos) << reader.error().message;
+}
+
+TEST(SpeedReader, SyncReadsEveryKthFrameDeterministically) {
+  REQUIRE_MODELS();
+  const Clip clip = render_clip("speed-static", 3, "r2_1", 30);
+  ASSERT_EQ(clip.frames.size(), 30U);
+  const int value = clip.sign["value_mph"].get<int>();
+  std::vector<std::vector<std::pair<std::int64_t, std::optional<int>>>> runs;
+  for (int run = 0; run < 2; ++run) {
+    auto reader = make_reader(SpeedReaderMode::kSync);
+    ASSERT_TRUE(reader);
+    std::vector<std::pair<std::int64_t, std::optional<int>>> got;
+    for (std::size_t i = 0; i < clip.frames.size(); ++i) {
+      const auto& p = clip.perception[i];
+      reader->submit(p.frame, p.time_sec, clip.frames[i], speed_candidates(p.detections, clip.frames[i]));
+      for (const auto& r : reader->poll()) {
+        EXPECT_EQ(r.frame, p.frame) << "sync readings come back for the frame just submitted";
+        EXPECT_EQ((static_cast<std::int64_t>(i)) % 5, 0) << "read on every 5th submitted frame only";
+        if (r.kind == SignKind::kR2_1) got.emplace_back(r.frame, r.reading.parsed.value_mph);
+      }
+    }
+    EXPECT_EQ(reader->stats().submitted, 30);
+    runs.push_back(got);
+  }
+  EXPECT_EQ(runs[0], runs[1]) << "sync mode is reproducible";
+  int correct = 0;
+  for (const auto& [frame, v] : runs[0]) {
+    if (v) {
+      EXPECT_EQ(*v, value) << "frame " << frame;
+    }
+    correct += v == value;
+  }
+  EXPECT_GE(correct, 4) << "the R2-1 is read on most of its 6 passes";
+}
+
+TEST(SpeedReader, AsyncDeliversReadingsForSubmittedFrames) {
+  REQUIRE_MODELS();
+  const Clip clip = render_clip("speed-static", 3, "r2_1", 20);
+  SpeedConfig config;
+  config.ocr_hz = 20.0;
+  config.full_frame_hz = 0.0;
+  auto reader = make_reader(SpeedReaderMode::kAsync, config);
+  ASSERT_TRUE(reader);
+  std::vector<SpeedReading> all;
+  for (std::size_t i = 0; i < clip.frames.size(); ++i) {
+    const auto& p = clip.perception[i];
+    reader->submit(p.frame, p.time_sec, clip.frames[i], speed_candidates(p.detections, clip.frames[i]));
+    for (auto& r : reader->poll()) all.push_back(std::move(r));
+  }
+  reader->drain();
+  for (auto& r : reader->poll()) all.push_back(std::move(r));
+  const auto s = reader->stats();
+  EXPECT_EQ(s.submitted, 20);
+  EXPECT_GE(s.passes, 1);
+  // Every frame made a job (a candidate was always visible): each was either read or replaced.
+  EXPECT_EQ(s.passes + s.jobs_replaced, 20);
+  ASSERT_FALSE(all.empty());
+  for (const auto& r : all) {
+    EXPECT_GE(r.frame, clip.perception.front().frame);
+    EXPECT_LE(r.frame, clip.perception.back().frame);
+  }
+  EXPECT_TRUE(std::is_sorted(all.begin(), all.end(),
+                             [](const SpeedReading& a, const SpeedReading& b) { return a.frame < b.frame; }));
+}
+
+TEST(SpeedStage, ConfirmsAStaticSignAndScoresIt) {
+  REQUIRE_MODELS();
+  const Clip clip = render_clip("speed-static", 5, "r2_1", 45);
+  auto reader = make_reader(SpeedReaderMode::kSync);
+  ASSERT_TRUE(reader);
+  SpeedStage stage(std::move(reader), SpeedConfig{});
+  std::vector<nlohmann::json> events;
+  SpeedColumns last;
+  for (std::size_t i = 0; i < clip.frames.size(); ++i) {
+    auto out = stage.step(clip.perception[i], clip.frames[i], ZoneState::kInside);
+    for (auto& e : out.events) events.push_back(e);
+    last = out.columns;
+  }
+  const int value = clip.sign["value_mph"].get<int>();
+  ASSERT_TRUE(last.speed_limit_mph.has_value());
+  EXPECT_EQ(*last.speed_limit_mph, value);
+  EXPECT_EQ(last.speed_source, "static_sign");
+  EXPECT_EQ(stage.limits_confirmed(), 1);
+  const auto limit_event = std::find_if(events.begin(), events.end(), [](const nlohmann::json& e) {
+    return e["type"] == "speed_limit" && e["field"] == "speed_limit_mph";
+  });
+  ASSERT_NE(limit_event, events.end());
+  EXPECT_EQ((*limit_event)["to"], value);
+  EXPECT_TRUE((*limit_event)["from"].is_null());
+  EXPECT_FALSE((*limit_event)["reason"].get<std::string>().empty());
+
+  // The same events scored against the drive's truth: this sign read, nothing wrong.
+  nlohmann::json truth = {{"fps", 30.0}, {"signs", nlohmann::json::array({clip.sign})}};
+  auto result = evaluate_speed(truth, events);
+  ASSERT_TRUE(result) << result.error().message;
+  EXPECT_EQ((*result)["read"], 1);
+  EXPECT_EQ((*result)["recall"], 1.0);
+  EXPECT_EQ((*result)["wrong_value"], 0);
+  EXPECT_EQ((*result)["confusion"][std::to_string(value)][std::to_string(value)], 1);
+}
+
+TEST(SpeedStage, ZoneEndClearsTheLimit) {
+  REQUIRE_MODELS();
+  const Clip clip = render_clip("speed-static", 5, "r2_1", 45);
+  auto reader = make_reader(SpeedReaderMode::kSync);
+  ASSERT_TRUE(reader);
+  SpeedStage stage(std::move(reader), SpeedConfig{});
+  for (std::size_t i = 0; i < clip.frames.size(); ++i)
+    stage.step(clip.perception[i], clip.frames[i], ZoneState::kInside);
+  FramePerception empty{
+      clip.perception.back().frame + 1, clip.perception.back().time_sec + 0.033, {}, std::nullopt};
+  auto out = stage.step(empty, clip.frames.back(), ZoneState::kOutside);
+  EXPECT_FALSE(out.columns.speed_limit_mph.has_value());
+  const bool cleared = std::any_of(out.events.begin(), out.events.end(), [](const nlohmann::json& e) {
+    return e["field"] == "speed_limit_mph" && e["to"].is_null() &&
+           e["reason"].get<std::string>().find("zone ended") != std::string::npos;
+  });
+  EXPECT_TRUE(cleared);
+}
+
+TEST(SpeedEval, CountsWrongValuesAdvisoryAndMisses) {
+  const nlohmann::json truth = {{"fps", 30.0},
+                                {"signs",
+                                 {{{"id", 0},
+                                   {"kind", "r2_1"},
+                                   {"value_mph", 45},
+                                   {"regulatory", true},
+                                   {"first_legible_frame", 10},
+                                   {"boxes", {{20, 100, 100, 20, 25}}}},
+                                  {{"id", 1},
+                                   {"kind", "r2_1"},
+                                   {"value_mph", 55},
+                                   {"regulatory", true},
+                                   {"first_legible_frame", 40},
+                                   {"boxes", {{50, 300, 100, 20, 25}}}},
+                                  {{"id", 2},
+                                   {"kind", "advisory_plaque"},
+                                   {"value_mph", 35},
+                                   {"regulatory", false},
+                                   {"first_legible_frame", 70},
+                                   {"boxes", {{80, 500, 100, 20, 20}}}},
+                                  {{"id", 3},
+                                   {"kind", "digital_sign"},
+                                   {"value_mph", 60},
+                                   {"regulatory", true},
+                                   {"first_legible_frame", 90},
+                                   {"boxes", {{95, 700, 100, 20, 30}}}}}}};
+  const std::vector<nlohmann::json> events = {{{"type", "speed_sign"},
+                                               {"frame", 20},
+                                               {"class", "regulatory"},
+                                               {"value_mph", 45},
+                                               {"box", {101, 100, 20, 25}}},
+                                              {{"type", "speed_sign"},
+                                               {"frame", 50},
+                                               {"class", "regulatory"},
+                                               {"value_mph", 35},
+                                               {"box", {300, 101, 20, 25}}},
+                                              {{"type", "speed_sign"},
+                                               {"frame", 80},
+                                               {"class", "regulatory"},
+                                               {"value_mph", 35},
+                                               {"box", {500, 100, 20, 20}}},
+                                              {{"type", "speed_sign"},
+                                               {"frame", 81},
+                                               {"class", "advisory"},
+                                               {"value_mph", 35},
+                                               {"box", {500, 100, 20, 20}}},
+                                              {{"type", "state"}, {"frame", 85}}};
+  auto r = evaluate_speed(truth, events);
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ((*r)["signs"], 3);
+  EXPECT_EQ((*r)["read"], 1);
+  EXPECT_EQ((*r)["confirmations"], 3);
+  EXPECT_EQ((*r)["correct_confirmations"], 1);
+  EXPECT_EQ((*r)["wrong_value"], 1);
+  EXPECT_EQ((*r)["advisory_as_limit"], 1);
+  EXPECT_NEAR((*r)["precision"].get<double>(), 1.0 / 3.0, 1e-9);
+  EXPECT_NEAR((*r)["recall"].get<double>(), 1.0 / 3.0, 1e-9);
+  EXPECT_EQ((*r)["confusion"]["55"]["35"], 1);
+  EXPECT_EQ((*r)["confusion"]["60"]["none"], 1);
+  EXPECT_NEAR((*r)["seconds_to_confirm"]["median"].get<double>(), 10.0 / 30.0, 1e-9);
+  EXPECT_NE(speed_eval_markdown(*r).find("| 55 | 35 | 1 |"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace workzone
