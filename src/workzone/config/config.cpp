@@ -1,6 +1,9 @@
 #include "workzone/config/config.hpp"
 
 #include <filesystem>
+#include <set>
+#include <utility>
+#include <vector>
 #include <fstream>
 #include <sstream>
 
@@ -9,14 +12,43 @@ namespace {
 
 template <typename V, typename C>
 void visit_config(V& v, C& c) {
+  v.choice("preset", c.preset, {kPresetAuto, kPresetPaper, kPresetCue});
   v.section("fusion", [&](auto& s) { visit_fields(s, c.temporal.fusion); });
   v.section("state_machine", [&](auto& s) { visit_fields(s, c.temporal.state_machine); });
   v.named_lists("cue_groups", c.temporal.cue_groups.groups);
-  v.section("detector", [&](auto& s) { visit_fields(s, c.detector); });
+  v.section("detector", [&](auto& s) {
+    visit_fields(s, c.detector);
+    s.section("cue", [&](auto& q) { visit_fields(q, c.cue_detector); });
+  });
   v.section("speed", [&](auto& s) { visit_fields(s, c.speed); });
 }
 
+// Collects the numeric fields of a config struct by key, so preset values can be copied field by field
+// with the same key names the YAML uses (fusion and state_machine have numbers only).
+struct NumberFields {
+  std::vector<std::pair<std::string, double*>> fields;
+  void number(const char* key, double& value, double, double) { fields.emplace_back(key, &value); }
+};
+
+template <typename T>
+void copy_unset(const std::string& section, T& target, T source, const std::set<std::string>& explicit_keys) {
+  NumberFields to;
+  NumberFields from;
+  visit_fields(to, target);
+  visit_fields(from, source);
+  for (std::size_t i = 0; i < to.fields.size(); ++i) {
+    if (!explicit_keys.contains(section + "." + to.fields[i].first)) *to.fields[i].second = *from.fields[i].second;
+  }
+}
+
+void record_explicit_keys(const YAML::Node& root, const char* section, std::set<std::string>& keys) {
+  const YAML::Node node = root[section];
+  if (!node || !node.IsMap()) return;
+  for (const auto& kv : node) keys.insert(std::string(section) + "." + kv.first.as<std::string>());
+}
+
 Status check_consistency(const Config& c, const std::string& source) {
+  if (auto st = validate(c.cue_detector); !st) return fail(source + ": detector.cue: " + st.error().message);
   const auto& sm = c.temporal.state_machine;
   if (sm.entry_threshold < sm.approach_threshold) {
     return fail(source + ": state_machine.entry_threshold (" + std::to_string(sm.entry_threshold) +
@@ -33,6 +65,32 @@ Status check_consistency(const Config& c, const std::string& source) {
 
 }  // namespace
 
+TemporalConfig preset_temporal(const std::string& resolved) {
+  TemporalConfig t;
+  if (resolved == kPresetCue) {
+    t.fusion = kCueTemporalPreset.fusion;
+    t.state_machine = kCueTemporalPreset.state_machine;
+  }
+  return t;
+}
+
+std::string resolve_preset(const Config& config, bool replaying_perception) {
+  if (config.preset != kPresetAuto) return config.preset;
+  // A replayed trace carries no record of which detector made it; keep the documented paper values.
+  if (replaying_perception) return kPresetPaper;
+  // Mirrors make_detector(): the cue detector runs for kind "cue" and for "auto" without a model.
+  const DetectorConfig& d = config.detector;
+  const bool cue_runs = d.kind == "cue" || (d.kind == "auto" && d.model.empty());
+  return cue_runs ? kPresetCue : kPresetPaper;
+}
+
+void apply_preset(Config& config, bool replaying_perception) {
+  config.resolved_preset = resolve_preset(config, replaying_perception);
+  const TemporalConfig p = preset_temporal(config.resolved_preset);
+  copy_unset("fusion", config.temporal.fusion, p.fusion, config.explicit_temporal_keys);
+  copy_unset("state_machine", config.temporal.state_machine, p.state_machine, config.explicit_temporal_keys);
+}
+
 Result<Config> parse_config(const std::string& yaml_text, const std::string& source_name) {
   YAML::Node root;
   try {
@@ -43,10 +101,16 @@ Result<Config> parse_config(const std::string& yaml_text, const std::string& sou
   Config config;
   if (!root || root.IsNull()) return config;
   if (!root.IsMap()) return fail(source_name + ": the top level must be a mapping of sections");
+  // Read on top of the paper's values so that explicit keys land there, then fill the rest from the preset.
+  config.temporal.fusion = FusionConfig{};
+  config.temporal.state_machine = StateMachineConfig{};
   ConfigReader reader(root, source_name);
   visit_config(reader, config);
   reader.check_unknown_keys();
   if (auto st = reader.status(); !st) return tl::unexpected(st.error());
+  record_explicit_keys(root, "fusion", config.explicit_temporal_keys);
+  record_explicit_keys(root, "state_machine", config.explicit_temporal_keys);
+  apply_preset(config);
   if (auto st = check_consistency(config, source_name); !st) return tl::unexpected(st.error());
   return config;
 }
@@ -63,8 +127,15 @@ std::string config_to_yaml(const Config& config) {
   YAML::Emitter out;
   out.SetDoublePrecision(12);
   out << YAML::BeginMap;
+  // Every value below is the effective one, so the dump names the resolved preset: reloading it gives
+  // the same values whatever detector later runs.
+  Config shown = config;
+  shown.preset = config.resolved_preset;
+  if (config.preset != config.resolved_preset) {
+    out << YAML::Comment("preset " + config.preset + " resolved to " + config.resolved_preset);
+  }
   ConfigWriter writer(out);
-  visit_config(writer, config);
+  visit_config(writer, shown);
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

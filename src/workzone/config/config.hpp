@@ -21,6 +21,10 @@ inline constexpr const char* kPresetAuto = "auto";
 inline constexpr const char* kPresetPaper = "paper";
 inline constexpr const char* kPresetCue = "cue";
 
+/// The fusion/state-machine values of a resolved preset ("paper" = the documented struct defaults, "cue" =
+/// kCueTemporalPreset); cue groups are the defaults either way.
+TemporalConfig preset_temporal(const std::string& resolved);
+
 struct Config {
   std::string preset = kPresetAuto;  // YAML: preset (auto | paper | cue)
   // Default-constructed = what an empty YAML gives: auto with no detector.model runs the cue detector,
@@ -34,9 +38,6 @@ struct Config {
   std::string resolved_preset = kPresetCue;  // "paper" or "cue"
   // Dotted fusion.* / state_machine.* keys the YAML set explicitly; a preset never overrides them.
   std::set<std::string> explicit_temporal_keys;
-
-  /// The fusion/state-machine values of a preset ("paper" = the documented struct defaults).
-  static TemporalConfig preset_temporal(const std::string& resolved);
 };
 
 /// What `preset: auto` becomes. `replaying_perception`: a replayed trace may come from any detector, so
