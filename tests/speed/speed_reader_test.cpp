@@ -111,8 +111,11 @@ TEST(SpeedReader, SyncReadsEveryKthFrameDeterministically) {
   ASSERT_EQ(clip.frames.size(), 30U);
   const int value = clip.sign["value_mph"].get<int>();
   std::vector<std::vector<std::pair<std::int64_t, std::optional<int>>>> runs;
+  SpeedConfig config;
+  config.sync_every = 5;
+  config.min_candidate_px = 16.0;
   for (int run = 0; run < 2; ++run) {
-    auto reader = make_reader(SpeedReaderMode::kSync);
+    auto reader = make_reader(SpeedReaderMode::kSync, config);
     ASSERT_TRUE(reader);
     std::vector<std::pair<std::int64_t, std::optional<int>>> got;
     for (std::size_t i = 0; i < clip.frames.size(); ++i) {

@@ -18,18 +18,25 @@ struct SpeedConfig {
   // ~100 ms at det_max_side 960, so it stays rare.
   double full_frame_hz = 0.25;
   // Replay/offline runs are synchronous and deterministic: candidates are read on every k-th processed
-  // frame (30 fps / 5 = 6 readings per second of media) and the full frame every full_frame_every-th.
-  int sync_every = 5;
+  // frame (30 fps / 3 = 10 readings per second of media) and the full frame every full_frame_every-th.
+  int sync_every = 3;
   int full_frame_every = 150;  // 0 = never
-  // Candidates whose box is shorter than this (native pixels) are not read: below ~16 px the numeral of an
-  // R2-1 is ~6 px tall and OCR output is noise that only dilutes the track's agreement.
-  double min_candidate_px = 16.0;
+  // Candidates whose box is shorter than this (native pixels) are not read: below ~22 px the numeral of an
+  // R2-1 is under 9 px tall and misreads (30 -> 50) arrive early enough to confirm a wrong value (measured
+  // on generated drives at 16 px: one wrong limit in 8 signs).
+  double min_candidate_px = 22.0;
   int max_candidates = 6;  // per pass, largest first: bounds the cost of a pass on busy frames
   // LED boards and digital signs: this many consecutive crops are aligned and max-pooled before OCR
   // (max measured best on banded sequences: 7/20 exact vs 0/20 for the median). 1 = no reconstruction.
   int led_frames = 4;
   OcrConfig ocr;
-  SpeedConfirmConfig confirm;
+  // Three agreeing readings rather than the tracker's two: at 10 readings/s a legible sign yields ~10, and
+  // two early misreads alone must not confirm.
+  SpeedConfirmConfig confirm = [] {
+    SpeedConfirmConfig c;
+    c.min_readings = 3;
+    return c;
+  }();
 };
 
 template <typename V, typename C>
