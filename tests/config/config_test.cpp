@@ -5,8 +5,11 @@
 namespace workzone {
 namespace {
 
-TEST(Config, DefaultsAreThePapers) {
-  Config c;
+TEST(Config, PaperPresetIsTheDocumentedStructDefaults) {
+  auto parsed = parse_config("preset: paper\n", "t.yaml");
+  ASSERT_TRUE(parsed) << parsed.error().message;
+  const Config& c = *parsed;
+  EXPECT_EQ(c.resolved_preset, "paper");
   EXPECT_DOUBLE_EQ(c.temporal.fusion.clip_gate, 0.45);
   EXPECT_DOUBLE_EQ(c.temporal.fusion.yolo_weight, 0.6);
   EXPECT_DOUBLE_EQ(c.temporal.fusion.ema_beta, 0.3);
@@ -19,7 +22,8 @@ TEST(Config, DefaultsAreThePapers) {
 }
 
 TEST(Config, OverridesSubsetOfKeys) {
-  auto c = parse_config("fusion:\n  ema_beta: 0.5\nstate_machine:\n  entry_threshold: 0.8\n", "t.yaml");
+  auto c = parse_config("preset: paper\nfusion:\n  ema_beta: 0.5\nstate_machine:\n  entry_threshold: 0.8\n",
+                        "t.yaml");
   ASSERT_TRUE(c) << c.error().message;
   EXPECT_DOUBLE_EQ(c->temporal.fusion.ema_beta, 0.5);
   EXPECT_DOUBLE_EQ(c->temporal.fusion.clip_gate, 0.45);
@@ -61,9 +65,12 @@ TEST(Config, MalformedYamlIsAnError) {
 }
 
 TEST(Config, InconsistentThresholdsAreAnError) {
-  auto c = parse_config("state_machine:\n  entry_threshold: 0.4\n", "t.yaml");
+  // All three explicit, so the check does not depend on the preset's values.
+  auto c = parse_config(
+      "state_machine:\n  approach_threshold: 0.5\n  entry_threshold: 0.4\n  exit_threshold: 0.3\n", "t.yaml");
   ASSERT_FALSE(c);
-  EXPECT_NE(c.error().message.find("exit_threshold"), std::string::npos) << c.error().message;
+  EXPECT_NE(c.error().message.find("must not be below state_machine.approach_threshold"), std::string::npos)
+      << c.error().message;
 }
 
 TEST(Config, CueGroupsOverrideAddAndRemove) {
@@ -94,6 +101,147 @@ TEST(Config, BadChoiceIsAnError) {
   ASSERT_FALSE(c);
   EXPECT_NE(c.error().message.find("detector.kind = 'tensorrt' is not one of"), std::string::npos)
       << c.error().message;
+}
+
+// --- presets ---
+
+void expect_temporal_eq(const TemporalConfig& a, const FusionConfig& f, const StateMachineConfig& m) {
+  EXPECT_DOUBLE_EQ(a.fusion.clip_gate, f.clip_gate);
+  EXPECT_DOUBLE_EQ(a.fusion.yolo_weight, f.yolo_weight);
+  EXPECT_DOUBLE_EQ(a.fusion.ema_beta, f.ema_beta);
+  EXPECT_DOUBLE_EQ(a.state_machine.approach_threshold, m.approach_threshold);
+  EXPECT_DOUBLE_EQ(a.state_machine.entry_threshold, m.entry_threshold);
+  EXPECT_DOUBLE_EQ(a.state_machine.exit_threshold, m.exit_threshold);
+  EXPECT_DOUBLE_EQ(a.state_machine.outside_confirm_s, m.outside_confirm_s);
+  EXPECT_DOUBLE_EQ(a.state_machine.approach_timeout_s, m.approach_timeout_s);
+}
+
+TEST(ConfigPreset, CuePresetDiffersFromThePapers) {
+  // Otherwise the tests below could not tell the presets apart.
+  EXPECT_NE(kCueTemporalPreset.state_machine.entry_threshold, StateMachineConfig{}.entry_threshold);
+  EXPECT_NE(kCueTemporalPreset.state_machine.approach_threshold, StateMachineConfig{}.approach_threshold);
+}
+
+TEST(ConfigPreset, AutoWithoutModelAppliesTheCuePreset) {
+  for (const char* yaml : {"", "preset: auto\n", "detector:\n  kind: auto\n", "detector:\n  kind: cue\n"}) {
+    auto c = parse_config(yaml, "t.yaml");
+    ASSERT_TRUE(c) << c.error().message;
+    EXPECT_EQ(c->resolved_preset, "cue") << yaml;
+    expect_temporal_eq(c->temporal, kCueTemporalPreset.fusion, kCueTemporalPreset.state_machine);
+  }
+  // Default construction is what an empty file gives (the CLI uses Config{} without --config).
+  Config d;
+  EXPECT_EQ(d.resolved_preset, "cue");
+  expect_temporal_eq(d.temporal, kCueTemporalPreset.fusion, kCueTemporalPreset.state_machine);
+}
+
+TEST(ConfigPreset, AutoWithOnnxModelKeepsThePapers) {
+  for (const char* yaml : {"detector:\n  model: yolo.onnx\n", "detector:\n  kind: onnx\n  model: y.onnx\n",
+                           "detector:\n  kind: onnx\n"}) {
+    auto c = parse_config(yaml, "t.yaml");
+    ASSERT_TRUE(c) << c.error().message;
+    EXPECT_EQ(c->resolved_preset, "paper") << yaml;
+    expect_temporal_eq(c->temporal, FusionConfig{}, StateMachineConfig{});
+  }
+}
+
+TEST(ConfigPreset, ExplicitPresetWinsOverDetector) {
+  auto cue = parse_config("preset: cue\ndetector:\n  model: yolo.onnx\n", "t.yaml");
+  ASSERT_TRUE(cue) << cue.error().message;
+  EXPECT_EQ(cue->resolved_preset, "cue");
+  expect_temporal_eq(cue->temporal, kCueTemporalPreset.fusion, kCueTemporalPreset.state_machine);
+  auto paper = parse_config("preset: paper\n", "t.yaml");
+  ASSERT_TRUE(paper) << paper.error().message;
+  expect_temporal_eq(paper->temporal, FusionConfig{}, StateMachineConfig{});
+}
+
+TEST(ConfigPreset, ExplicitKeysWinOverThePreset) {
+  // entry 0.9 must survive the cue preset; exit 0.5 is set too, so the pair stays consistent.
+  auto c = parse_config(
+      "state_machine:\n  entry_threshold: 0.9\n  exit_threshold: 0.5\nfusion:\n  ema_beta: 0.77\n", "t.yaml");
+  ASSERT_TRUE(c) << c.error().message;
+  EXPECT_EQ(c->resolved_preset, "cue");
+  EXPECT_DOUBLE_EQ(c->temporal.state_machine.entry_threshold, 0.9);
+  EXPECT_DOUBLE_EQ(c->temporal.state_machine.exit_threshold, 0.5);
+  EXPECT_DOUBLE_EQ(c->temporal.fusion.ema_beta, 0.77);
+  // Unset keys still come from the preset.
+  EXPECT_DOUBLE_EQ(c->temporal.state_machine.approach_threshold,
+                   kCueTemporalPreset.state_machine.approach_threshold);
+  EXPECT_DOUBLE_EQ(c->temporal.fusion.clip_gate, kCueTemporalPreset.fusion.clip_gate);
+  // An explicit key equal to the paper's value is still explicit.
+  auto same = parse_config("state_machine:\n  approach_threshold: 0.30\n", "t.yaml");
+  ASSERT_TRUE(same) << same.error().message;
+  EXPECT_DOUBLE_EQ(same->temporal.state_machine.approach_threshold, 0.30);
+  EXPECT_DOUBLE_EQ(same->temporal.state_machine.entry_threshold,
+                   kCueTemporalPreset.state_machine.entry_threshold);
+}
+
+TEST(ConfigPreset, ReplayWithAutoKeepsThePapersUnlessCueIsExplicit) {
+  auto c = parse_config("fusion:\n  ema_beta: 0.5\n", "t.yaml");
+  ASSERT_TRUE(c) << c.error().message;
+  apply_preset(*c, /*replaying_perception=*/true);
+  EXPECT_EQ(c->resolved_preset, "paper");
+  EXPECT_DOUBLE_EQ(c->temporal.fusion.ema_beta, 0.5);  // explicit survives re-resolution
+  EXPECT_DOUBLE_EQ(c->temporal.state_machine.entry_threshold, StateMachineConfig{}.entry_threshold);
+  auto cue = parse_config("preset: cue\n", "t.yaml");
+  ASSERT_TRUE(cue) << cue.error().message;
+  apply_preset(*cue, /*replaying_perception=*/true);
+  EXPECT_EQ(cue->resolved_preset, "cue");
+  expect_temporal_eq(cue->temporal, kCueTemporalPreset.fusion, kCueTemporalPreset.state_machine);
+}
+
+TEST(ConfigPreset, DumpNamesTheResolvedPresetAndRoundTrips) {
+  auto c = parse_config("", "t.yaml");
+  ASSERT_TRUE(c) << c.error().message;
+  const std::string yaml = config_to_yaml(*c);
+  EXPECT_NE(yaml.find("preset auto resolved to cue"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("preset: cue"), std::string::npos) << yaml;
+  // Reloaded with an ONNX model, the dumped (effective) values stay: the dump names the preset it used.
+  auto back = parse_config(yaml, "dump");
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->resolved_preset, "cue");
+  expect_temporal_eq(back->temporal, kCueTemporalPreset.fusion, kCueTemporalPreset.state_machine);
+}
+
+TEST(ConfigPreset, UnknownPresetIsAnError) {
+  auto c = parse_config("preset: yolo\n", "t.yaml");
+  ASSERT_FALSE(c);
+  EXPECT_NE(c.error().message.find("preset = 'yolo' is not one of"), std::string::npos) << c.error().message;
+}
+
+// --- detector.cue ---
+
+TEST(ConfigCueDetector, DefaultsAreTheStructs) {
+  auto c = parse_config("", "t.yaml");
+  ASSERT_TRUE(c) << c.error().message;
+  EXPECT_EQ(c->cue_detector.process_width, CueDetectorConfig{}.process_width);
+  EXPECT_EQ(c->cue_detector.orange_s_min, CueDetectorConfig{}.orange_s_min);
+}
+
+TEST(ConfigCueDetector, OverrideIsLoadedAndDumped) {
+  auto c =
+      parse_config("detector:\n  kind: cue\n  cue:\n    process_width: 480\n    min_score: 0.3\n", "t.yaml");
+  ASSERT_TRUE(c) << c.error().message;
+  EXPECT_EQ(c->cue_detector.process_width, 480);
+  EXPECT_DOUBLE_EQ(c->cue_detector.min_score, 0.3);
+  EXPECT_EQ(c->cue_detector.lime_h_lo, CueDetectorConfig{}.lime_h_lo);
+  auto back = parse_config(config_to_yaml(*c), "dump");
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->cue_detector.process_width, 480);
+}
+
+TEST(ConfigCueDetector, UnknownKeyIsAnErrorNamingTheDottedKey) {
+  auto c = parse_config("detector:\n  cue:\n    proces_width: 480\n", "t.yaml");
+  ASSERT_FALSE(c);
+  EXPECT_NE(c.error().message.find("detector.cue.proces_width"), std::string::npos) << c.error().message;
+  EXPECT_NE(c.error().message.find("t.yaml:3"), std::string::npos) << c.error().message;
+}
+
+TEST(ConfigCueDetector, CrossFieldRangesAreChecked) {
+  // lime_h_lo above lime_h_hi passes each field's range but not validate().
+  auto c = parse_config("detector:\n  cue:\n    lime_h_lo: 60\n    lime_h_hi: 40\n", "t.yaml");
+  ASSERT_FALSE(c);
+  EXPECT_NE(c.error().message.find("detector.cue"), std::string::npos) << c.error().message;
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "workzone/config/config.hpp"
 #include "workzone/detect/cue_detector.hpp"
 #include "workzone/eval/dataset.hpp"
 #include "workzone/eval/metrics.hpp"
@@ -44,7 +45,9 @@ ClipRun run_clip(const fs::path& video, const std::string& debug_dir, double dar
   run.fps = cap.get(cv::CAP_PROP_FPS);
   if (!(run.fps > 0)) run.fps = 30;
   CueDetector detector;
-  TemporalCore core(TemporalConfig{});
+  // The default config's temporal values (preset auto -> cue, since no model is set): the harness measures
+  // what `workzone run` does out of the box.
+  TemporalCore core(Config{}.temporal);
   cv::Mat frame;
   cv::RNG rng(7);
   for (std::int64_t i = 0; cap.read(frame); ++i) {
@@ -173,4 +176,10 @@ TEST(CueClips, RealClipsAgainstDevelopmentLabels) {
         gt_events, pred_events ? static_cast<double>(pred_hit) / pred_events : 0.0, pred_hit, pred_events,
         neg_inside, neg_app);
   EXPECT_EQ(neg_inside, 0);
+  // The negatives are ~14 s in all, so one APPROACHING activation is already far above the 5/h budget.
+  if (only.empty()) {
+    EXPECT_EQ(neg_app, 0);
+    // Regression floor at the calibrated cue preset's development result (8 of 10 zones reached).
+    EXPECT_GE(gt_hit, 8);
+  }
 }

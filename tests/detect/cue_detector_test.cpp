@@ -10,7 +10,9 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "workzone/config/config.hpp"
 #include "workzone/detect/cue_detector.hpp"
+#include "workzone/detect/detector_factory.hpp"
 #include "workzone/temporal/cue_score.hpp"
 
 using namespace workzone;
@@ -200,6 +202,18 @@ TEST(CueDetector, RejectsBadInputAndBadConfig) {
   bad.orange_h_hi = 175;
   EXPECT_FALSE(CueDetector::create(bad).has_value());
   EXPECT_TRUE(CueDetector::create(CueDetectorConfig{}).has_value());
+}
+
+TEST(CueDetector, FactoryUsesTheDetectorCueSection) {
+  // The YAML section must reach the detector the pipeline builds, not only the Config struct.
+  auto config = parse_config("detector:\n  cue:\n    process_width: 480\n    min_score: 0.35\n", "t.yaml");
+  ASSERT_TRUE(config) << config.error().message;
+  auto detector = make_detector(*config);
+  ASSERT_TRUE(detector) << detector.error().message;
+  const auto* cue = dynamic_cast<const CueDetector*>(detector->get());
+  ASSERT_NE(cue, nullptr);
+  EXPECT_EQ(cue->config().process_width, 480);
+  EXPECT_DOUBLE_EQ(cue->config().min_score, 0.35);
 }
 
 namespace {

@@ -1,11 +1,11 @@
 #include "workzone/config/config.hpp"
 
 #include <filesystem>
+#include <fstream>
 #include <set>
+#include <sstream>
 #include <utility>
 #include <vector>
-#include <fstream>
-#include <sstream>
 
 namespace workzone {
 namespace {
@@ -37,7 +37,8 @@ void copy_unset(const std::string& section, T& target, T source, const std::set<
   visit_fields(to, target);
   visit_fields(from, source);
   for (std::size_t i = 0; i < to.fields.size(); ++i) {
-    if (!explicit_keys.contains(section + "." + to.fields[i].first)) *to.fields[i].second = *from.fields[i].second;
+    if (!explicit_keys.contains(section + "." + to.fields[i].first))
+      *to.fields[i].second = *from.fields[i].second;
   }
 }
 

@@ -30,9 +30,9 @@ struct Config {
   // Default-constructed = what an empty YAML gives: auto with no detector.model runs the cue detector,
   // so the defaults carry the cue preset (parse_config("") == Config{}).
   TemporalConfig temporal = preset_temporal(kPresetCue);  // YAML: fusion.*, state_machine.*, cue_groups.*
-  DetectorConfig detector;                                 // YAML: detector.*
-  CueDetectorConfig cue_detector;                          // YAML: detector.cue.*
-  SpeedConfig speed;        // YAML: speed.* (speed.ocr.*, speed.confirm.*)
+  DetectorConfig detector;                                // YAML: detector.*
+  CueDetectorConfig cue_detector;                         // YAML: detector.cue.*
+  SpeedConfig speed;                                      // YAML: speed.* (speed.ocr.*, speed.confirm.*)
 
   // Not YAML keys; filled by loading and apply_preset().
   std::string resolved_preset = kPresetCue;  // "paper" or "cue"

@@ -27,6 +27,7 @@
 #include "workzone/core/result.hpp"
 #include "workzone/core/types.hpp"
 #include "workzone/detect/detector.hpp"
+#include "workzone/temporal/temporal_config.hpp"
 
 namespace workzone {
 
@@ -121,6 +122,29 @@ void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, Cu
   v.integer("night_s_min", c.night_s_min, 0, 255);
   v.integer("night_v_min", c.night_v_min, 0, 255);
 }
+
+/// Temporal preset for this detector (`preset: cue`, and what `preset: auto` selects when the cue detector
+/// runs). Its c_yolo rarely exceeds ~0.5-0.6 (a zone with cones and signs fills 2 of 4 cue groups), so the
+/// paper's entry threshold of 0.70 is reached on half the development clips only.
+/// Where the numbers come from: `workzone calibrate` (event F1, <= 5 false activations/h, flicker penalty
+/// 0.02) on perception traces of the 10 labelled clips + 4 negatives (tests/data/labels), 2-fold 5/5 split
+/// with the negatives in both training sets, then a run on all 14. The three optima agreed closely
+/// (ema_beta 0.05-0.10, approach 0.19-0.29, entry 0.53-0.59, exit 0.34-0.44, outside_confirm_s 2.6-3);
+/// these are their rounded consensus, scored on both held-out halves: overlap event F1 0.89 on each (paper
+/// values: 0.89 / 0.33), no false activation on the negatives. The slow EMA and the long outside
+/// confirmation are what remove the flicker of a per-frame colour detector (7 vs 18.6 changes/min).
+/// The offline suggestion approach 0.15 / entry 0.40 / exit 0.25 reached every zone but activated on 2 of
+/// the 4 negatives. clip_gate and yolo_weight stay the paper's: the traces carry no verifier score, so
+/// they cannot be calibrated here.
+struct CueTemporalPreset {
+  FusionConfig fusion{.clip_gate = 0.45, .yolo_weight = 0.6, .ema_beta = 0.08};
+  StateMachineConfig state_machine{.approach_threshold = 0.19,
+                                   .entry_threshold = 0.58,
+                                   .exit_threshold = 0.34,
+                                   .outside_confirm_s = 3.0,
+                                   .approach_timeout_s = 40.0};
+};
+inline constexpr CueTemporalPreset kCueTemporalPreset{};
 
 /// Class name of white rectangular regulatory sign proposals (speed limits for OCR). It belongs to no cue
 /// group, so it never raises c_yolo.
