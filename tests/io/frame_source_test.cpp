@@ -60,7 +60,7 @@ TEST(FrameSource, VideoFileStrideKeepsTrueIndicesAndTimes) {
 
 TEST(FrameSource, ImageFolderIsSortedAndTimedByFps) {
   const auto dir = scratch("folder");
-  for (const char* name : {"b.png", "a.png", "c.jpg"}) {
+  for (const char* name : {"b.png", "a.png", "c.bmp"}) {
     cv::imwrite((dir / name).string(), cv::Mat(8, 8, CV_8UC3, cv::Scalar(name[0], 0, 0)));
   }
   std::ofstream(dir / "notes.txt") << "ignored";

@@ -190,9 +190,15 @@ TEST(StateMachineProperty, EveryTransitionFollowsTheRules) {
       ++transitions;
       ASSERT_TRUE(allowed(tr->from, tr->to)) << to_string(tr->from) << "->" << to_string(tr->to);
       ASSERT_EQ(tr->from, before);
-      if (tr->to == ZoneState::kInside) ASSERT_GE(s, c.entry_threshold);
-      if (tr->to == ZoneState::kApproaching) ASSERT_GE(s, c.approach_threshold);
-      if (tr->to == ZoneState::kExiting) ASSERT_LT(s, c.exit_threshold);
+      if (tr->to == ZoneState::kInside) {
+        ASSERT_GE(s, c.entry_threshold);
+      }
+      if (tr->to == ZoneState::kApproaching) {
+        ASSERT_GE(s, c.approach_threshold);
+      }
+      if (tr->to == ZoneState::kExiting) {
+        ASSERT_LT(s, c.exit_threshold);
+      }
       if (tr->to == ZoneState::kOutside) {
         const bool confirmed = below_start >= 0 && t - held_from >= c.outside_confirm_s - 1e-12;
         const bool timeout = before == ZoneState::kApproaching && t - entered >= c.approach_timeout_s - 1e-12;

@@ -24,10 +24,10 @@ std::string RunSummary::one_line() const {
   std::snprintf(buf, sizeof buf,
                 "%lld frames (%.1f s of input) in %.2f s = %.1f fps | OUTSIDE %.1f s, APPROACHING %.1f s, "
                 "INSIDE %.1f s, "
-                "EXITING %.1f s | %d transitions | detector %s, verifier %s",
+                "EXITING %.1f s | %d transitions | detector %s (preset %s), verifier %s",
                 static_cast<long long>(frames), seconds_media, seconds_wall, fps(), seconds_in_state[0],
                 seconds_in_state[1], seconds_in_state[2], seconds_in_state[3], transitions, detector.c_str(),
-                verifier.c_str());
+                preset.c_str(), verifier.c_str());
   std::string line = buf;
   if (speed_reading)
     line += " | speed " + speed_mode + ": " + std::to_string(speed_limits_confirmed) + " limits confirmed";
@@ -42,6 +42,7 @@ nlohmann::json summary_json(const RunSummary& s, const std::optional<std::string
   nlohmann::json j = {{"input", s.input_description},
                       {"detector", s.detector},
                       {"verifier", s.verifier},
+                      {"preset", s.preset},
                       {"frames", s.frames},
                       {"seconds_wall", s.seconds_wall},
                       {"seconds_media", s.seconds_media},
@@ -120,8 +121,12 @@ class PerceptionFeed {
 
 }  // namespace
 
-Result<RunSummary> run_pipeline(const Config& config, const RunOptions& options,
+Result<RunSummary> run_pipeline(const Config& requested, const RunOptions& options,
                                 const ProgressCallback& progress) {
+  // A replayed trace may come from any detector, so `preset: auto` means the paper's values there.
+  Config config = requested;
+  if (!options.replay_perception.empty()) apply_preset(config, /*replaying_perception=*/true);
+
   if (options.input.empty() && options.replay_perception.empty())
     return fail("nothing to run: give an input (video, folder, camera, pipeline) or --replay-perception");
   if (options.overlay && options.input.empty()) return fail("--overlay needs the video (--input) to draw on");
@@ -135,6 +140,7 @@ Result<RunSummary> run_pipeline(const Config& config, const RunOptions& options,
   if (ec) return fail(options.out_dir + ": cannot create output directory: " + ec.message());
 
   RunSummary summary;
+  summary.preset = config.resolved_preset;
   PerceptionFeed feed;
   feed.stride = options.stride;
   std::int64_t total = -1;

@@ -29,6 +29,7 @@ struct RunSummary {
   std::string input_description;
   std::string detector;  // which detector ran ("replay:<file>" when replaying)
   std::string verifier = "none";
+  std::string preset;       // temporal preset in force ("paper" or "cue")
   std::int64_t frames = 0;  // processed frames
   double seconds_wall = 0.0;
   double seconds_media = 0.0;                // first to last processed frame time
