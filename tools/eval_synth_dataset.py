@@ -21,6 +21,7 @@ def main():
     ap.add_argument("--clips", type=int, default=40)
     ap.add_argument("--first-seed", type=int, default=1)
     ap.add_argument("--scenarios", default="default,two-zones,no-workzone,short")
+    ap.add_argument("--synth-args", default="", help="extra `workzone synth` options, e.g. noise levels")
     a = ap.parse_args()
     scenarios = a.scenarios.split(",")
     os.makedirs(os.path.join(a.out, "traces"), exist_ok=True)
@@ -31,7 +32,8 @@ def main():
             scenario = scenarios[i % len(scenarios)]
             stem = "synth_%s_%d" % (scenario.replace("-", "_"), seed)
             d = os.path.join(tmp, stem)
-            subprocess.run([a.cli, "synth", "--out", d, "--no-video", "--seed", str(seed), "--scenario", scenario],
+            subprocess.run([a.cli, "synth", "--out", d, "--no-video", "--seed", str(seed), "--scenario", scenario]
+                           + a.synth_args.split(),
                            check=True, stdout=subprocess.DEVNULL)
             with open(os.path.join(d, "ground_truth.json")) as f:
                 (value,) = json.load(f).values()

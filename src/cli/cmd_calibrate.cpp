@@ -52,8 +52,12 @@ std::string f1_text(const eval::Score& s) {
   return buf;
 }
 
+// Calibration and ablation replay traces, which may come from any detector: `preset: auto` means the
+// paper's values here, as in `workzone run --replay-perception`.
 Result<Config> base_config(const std::string& path) {
-  return path.empty() ? Result<Config>(Config{}) : load_config(path);
+  Result<Config> config = path.empty() ? Result<Config>(Config{}) : load_config(path);
+  if (config) apply_preset(*config, /*replaying_perception=*/true);
+  return config;
 }
 
 Status write_text(const fs::path& p, const std::string& text) {

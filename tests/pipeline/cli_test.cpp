@@ -159,6 +159,9 @@ TEST(CliRun, GeneratedClipEndToEndWithStrideAndOverlay) {
   for (const auto& r : rows) states.insert(r.second);
   EXPECT_TRUE(states.count("INSIDE")) << "the generated work zone should be entered";
   EXPECT_GT(fs::file_size(dir / "run" / "overlay.mp4"), 10000U);
+  std::size_t thumbnails = 0;
+  for (const auto& e : fs::directory_iterator(dir / "run" / "thumbnails"))
+    thumbnails += e.path().extension() == ".jpg";
   const auto summary = nlohmann::json::parse(read_file(dir / "run" / "summary.json"));
   EXPECT_EQ(summary["frames"].get<std::size_t>(), rows.size());
   EXPECT_TRUE(summary["complete"].get<bool>());
@@ -170,6 +173,7 @@ TEST(CliRun, GeneratedClipEndToEndWithStrideAndOverlay) {
   std::size_t seen = 0;
   while (std::getline(events, line)) seen += nlohmann::json::parse(line)["type"] == "state";
   EXPECT_EQ(seen, n_events + (rows.front().second != "OUTSIDE"));
+  EXPECT_EQ(thumbnails, seen) << "one thumbnail per transition";
 }
 
 TEST(CliRun, ImageFolderInputUsesGivenFps) {

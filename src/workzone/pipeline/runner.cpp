@@ -6,6 +6,8 @@
 #include <fstream>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "workzone/detect/detector_factory.hpp"
 #include "workzone/detect/perception_io.hpp"
@@ -118,6 +120,20 @@ class PerceptionFeed {
  private:
   std::int64_t last_frame_ = -1;
 };
+
+/// A small JPEG of each transition frame, for `workzone report` and for eyeballing a run.
+Status write_thumbnail(const fs::path& dir, const TemporalOutput& row, const cv::Mat& image) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  cv::Mat small;
+  const double scale = 320.0 / std::max(1, image.cols);
+  cv::resize(image, small, cv::Size(), scale, scale, cv::INTER_AREA);
+  const std::string name = std::to_string(row.frame) + "_" + to_string(row.transition->from) + "-" +
+                           to_string(row.transition->to) + ".jpg";
+  if (!cv::imwrite((dir / name).string(), small))
+    return fail((dir / name).string() + ": cannot write thumbnail");
+  return {};
+}
 
 }  // namespace
 
@@ -264,6 +280,7 @@ Result<RunSummary> run_pipeline(const Config& requested, const RunOptions& optio
 
     Status st = timeline->write(row, perception.detections.size(), speed_out.columns);
     if (st && row.transition) st = events->write_transition(row);
+    if (st && row.transition && !image.empty()) st = write_thumbnail(out / "thumbnails", row, image);
     for (const auto& e : speed_out.events)
       if (st) st = events->write(e);
     if (speed_log)
