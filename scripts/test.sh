@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Runs every test: installs what is missing, builds the dev preset (warnings as errors) and runs ctest.
-# Set WORKZONE_TEST_ASAN=1 to also build and run the ASan+UBSan preset.
+# Runs every test: installs what is missing, builds the dev preset (warnings as errors) and runs ctest,
+# then the same tests under ASan+UBSan (the asan preset). WORKZONE_TEST_ASAN=0 skips the sanitizer pass.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -8,7 +8,7 @@ bash scripts/setup.sh
 cmake --preset dev >/dev/null
 cmake --build --preset dev
 ctest --preset dev
-if [[ ${WORKZONE_TEST_ASAN:-0} == 1 ]]; then
+if [[ ${WORKZONE_TEST_ASAN:-1} == 1 ]]; then
   cmake --preset asan >/dev/null
   cmake --build --preset asan
   ctest --preset asan

@@ -112,7 +112,8 @@ TEST(CueDetector, FindsAStripedDrum) {
   cv::Mat img = road_scene();
   const cv::Rect drum = draw_drum(img, 200, 380, 110);
   CueDetector detector;
-  const Detection* d = best_of(detect_steady(detector, img), "Drum");
+  const auto dets = detect_steady(detector, img);
+  const Detection* d = best_of(dets, "Drum");
   ASSERT_NE(d, nullptr);
   EXPECT_GT(iou(d->box, cv::Rect2f(drum)), 0.6);
   EXPECT_GT(d->score, 0.7F);
@@ -122,7 +123,8 @@ TEST(CueDetector, FindsAnOrangeDiamondSign) {
   cv::Mat img = road_scene();
   const cv::Rect sign = draw_diamond(img, 600, 190, 40);
   CueDetector detector;
-  const Detection* d = best_of(detect_steady(detector, img), "Temporary Traffic Control Sign");
+  const auto dets = detect_steady(detector, img);
+  const Detection* d = best_of(dets, "Temporary Traffic Control Sign");
   ASSERT_NE(d, nullptr);
   EXPECT_GT(iou(d->box, cv::Rect2f(sign)), 0.6);
   EXPECT_GT(d->score, 0.7F);

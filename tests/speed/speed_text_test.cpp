@@ -13,6 +13,9 @@ struct Golden {
   int value;  // 0 = no value
 };
 
+// Names each case by its text, so ctest's test names are stable (the default printer shows pointer bytes).
+void PrintTo(const Golden& g, std::ostream* os) { *os << '"' << g.text << '"'; }
+
 constexpr auto W = SignColour::kWhite;
 constexpr auto Y = SignColour::kYellow;
 constexpr auto O = SignColour::kOrange;
