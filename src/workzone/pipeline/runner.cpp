@@ -283,8 +283,10 @@ Result<RunSummary> run_pipeline(const Config& requested, const RunOptions& optio
     if (st && row.transition && !image.empty()) st = write_thumbnail(out / "thumbnails", row, image);
     for (const auto& e : speed_out.events)
       if (st) st = events->write(e);
-    if (speed_log)
+    if (speed_log && !speed_out.readings.empty()) {
       for (const auto& r : speed_out.readings) *speed_log << r.dump() << '\n';
+      speed_log->flush();
+    }
     if (st && perception_out) st = perception_out->write(perception);
     if (st && renderer && !image.empty())
       st = video_out->write(renderer->render(image, perception.detections, row, speed_out.columns));
