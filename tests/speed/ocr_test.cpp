@@ -5,22 +5,12 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "speed/ocr_models.hpp"
 #include "workzone/speed/ocr.hpp"
 #include "workzone/speed/sign_reader.hpp"
 
 namespace workzone {
 namespace {
-
-bool models_present() {
-  const auto dir = std::filesystem::path(ocr_model_dir(OcrConfig{}));
-  return std::filesystem::exists(dir / "ch_PP-OCRv4_rec_infer.onnx") &&
-         std::filesystem::exists(dir / "ch_PP-OCRv4_det_infer.onnx") &&
-         std::filesystem::exists(dir / "ppocr_keys_v1.txt");
-}
-
-#define REQUIRE_MODELS() \
-  if (!models_present()) \
-  GTEST_SKIP() << "PP-OCR models missing in " << ocr_model_dir(OcrConfig{}) << " (run scripts/setup.sh)"
 
 std::string compact(const std::string& s) {
   std::string out;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "speed/ocr_models.hpp"
 #include "workzone/speed/speed_eval.hpp"
 #include "workzone/speed/speed_reader.hpp"
 #include "workzone/speed/speed_stage.hpp"
@@ -13,17 +14,6 @@
 
 namespace workzone {
 namespace {
-
-bool models_present() {
-  const auto dir = std::filesystem::path(ocr_model_dir(OcrConfig{}));
-  return std::filesystem::exists(dir / "ch_PP-OCRv4_rec_infer.onnx") &&
-         std::filesystem::exists(dir / "ch_PP-OCRv4_det_infer.onnx") &&
-         std::filesystem::exists(dir / "ppocr_keys_v1.txt");
-}
-
-#define REQUIRE_MODELS() \
-  if (!models_present()) \
-  GTEST_SKIP() << "PP-OCR models missing in " << ocr_model_dir(OcrConfig{}) << " (run scripts/setup.sh)"
 
 TEST(SpeedCandidates, ClassesMapToSignKinds) {
   EXPECT_EQ(candidate_kind("Regulatory Sign"), SignKind::kR2_1);
