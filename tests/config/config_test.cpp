@@ -209,6 +209,57 @@ TEST(ConfigPreset, UnknownPresetIsAnError) {
   EXPECT_NE(c.error().message.find("preset = 'yolo' is not one of"), std::string::npos) << c.error().message;
 }
 
+// --- cue_scoring ---
+
+TEST(ConfigCueScoring, CuePresetWeighsChannelizationAndPaperWeighsAllGroupsEqually) {
+  auto cue = parse_config("", "t.yaml");
+  ASSERT_TRUE(cue) << cue.error().message;
+  const auto& s = cue->temporal.cue_scoring;
+  EXPECT_DOUBLE_EQ(s.crowd_gain, kCueTemporalPreset.crowd_gain);
+  ASSERT_EQ(s.group_weights.size(), 4U);
+  EXPECT_EQ(s.group_weights[0].first, "channelization");
+  EXPECT_DOUBLE_EQ(s.group_weights[0].second, kCueTemporalPreset.channelization_weight);
+  auto paper = parse_config("preset: paper\n", "t.yaml");
+  ASSERT_TRUE(paper) << paper.error().message;
+  EXPECT_TRUE(paper->temporal.cue_scoring.group_weights.empty());
+  EXPECT_DOUBLE_EQ(paper->temporal.cue_scoring.crowd_gain, 0.0);
+}
+
+TEST(ConfigCueScoring, ExplicitWeightsReplaceThePresetsAndRoundTrip) {
+  auto c = parse_config("cue_scoring:\n  group_weights:\n    signage: 2.5\n", "t.yaml");
+  ASSERT_TRUE(c) << c.error().message;
+  const auto& w = c->temporal.cue_scoring.group_weights;
+  ASSERT_EQ(w.size(), 1U);
+  EXPECT_EQ(w[0], (std::pair<std::string, double>{"signage", 2.5}));
+  EXPECT_DOUBLE_EQ(c->temporal.cue_scoring.crowd_gain, kCueTemporalPreset.crowd_gain);  // unset: preset
+  auto back = parse_config(config_to_yaml(*c), "dump");
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->temporal.cue_scoring.group_weights, w);
+}
+
+TEST(ConfigCueScoring, BadWeightsAreErrorsNamingTheKey) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"cue_scoring:\n  group_weights:\n    lights: 1\n", "cue_scoring.group_weights.lights names no group"},
+      {"cue_scoring:\n  group_weights:\n    signage: -1\n",
+       "cue_scoring.group_weights.signage = -1 is out of range"},
+      {"cue_scoring:\n  group_weights:\n    signage: lots\n",
+       "cue_scoring.group_weights.signage must be a number"},
+      {"cue_scoring:\n  group_weights:\n    channelization: 0\n    signage: 0\n    equipment: 0\n"
+       "    personnel: 0\n",
+       "are all 0"},
+      {"cue_scoring:\n  crowd_gain: 2\n", "cue_scoring.crowd_gain = 2 is out of range"},
+      {"cue_scoring:\n  gain: 2\n", "unknown key 'cue_scoring.gain'"},
+  };
+  for (const auto& [yaml, expected] : cases) {
+    auto c = parse_config(yaml, "t.yaml");
+    ASSERT_FALSE(c) << yaml;
+    EXPECT_NE(c.error().message.find(expected), std::string::npos) << c.error().message;
+  }
+  // The preset's weights name the default groups; removing one of them is not an error.
+  auto removed = parse_config("cue_groups:\n  personnel: []\n", "t.yaml");
+  EXPECT_TRUE(removed) << removed.error().message;
+}
+
 // --- detector.cue ---
 
 TEST(ConfigCueDetector, DefaultsAreTheStructs) {

@@ -142,6 +142,20 @@ TEST(CliRun, ReplayMatchesIndependentImplementationWithCustomThresholds) {
       R"("exit":0.4,"confirm":1.0,"timeout":4.0})");
 }
 
+// The cue preset's scoring (unequal group weights, crowd gain) replayed with explicit keys: a replay keeps
+// the paper preset under `auto`, so the weights must come from the YAML.
+TEST(CliRun, ReplayMatchesIndependentImplementationWithWeightedCueScoring) {
+  const auto dir = scratch("replay_weighted");
+  write_random_trace(dir / "trace.jsonl", 4, 3000, 30.0);
+  expect_matches_reference(
+      dir,
+      "fusion:\n  ema_beta: 0.05\nstate_machine:\n  approach_threshold: 0.15\n  entry_threshold: 0.5\n"
+      "  exit_threshold: 0.25\n  outside_confirm_s: 2.0\ncue_scoring:\n  crowd_gain: 0.25\n"
+      "  group_weights:\n    channelization: 4\n    signage: 1\n    equipment: 0.25\n    personnel: 0.5\n",
+      R"({"ema_beta":0.05,"approach":0.15,"entry":0.5,"exit":0.25,"confirm":2.0,"crowd_gain":0.25,)"
+      R"("weights":{"channelization":4,"signage":1,"equipment":0.25,"personnel":0.5}})");
+}
+
 TEST(CliRun, GeneratedClipEndToEndWithStrideAndOverlay) {
   const auto dir = scratch("synth");
   auto synth = run_command(cli() + " synth --scenario short --seed 5 --width 480 --height 270 --out " +

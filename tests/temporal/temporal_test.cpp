@@ -34,6 +34,23 @@ TEST(CueScore, AllGroupsSaturated) {
   EXPECT_DOUBLE_EQ(scorer.score(dets), 1.0);
 }
 
+TEST(CueScore, WeightedGroupsWithCrowdGain) {
+  CueScoringConfig scoring{.group_weights = {{"channelization", 4.0}, {"equipment", 0.5}},
+                           .crowd_gain = 0.25};
+  CueScorer scorer{CueGroupsConfig{}, scoring};
+  std::vector<Detection> dets = {{"Cone", 0.6F, {}},   {"Cone", 0.4F, {}},   {"Drum", 0.4F, {}},
+                                 {"Worker", 0.5F, {}}, {"Worker", 0.5F, {}}, {"Arrow Board", 0.8F, {}}};
+  // channelization min(1, 0.6 + 0.25 * 0.8) = 0.8, signage 0.8, equipment 0, personnel 0.5 + 0.25 * 0.5
+  // = 0.625; weights 4, 1, 0.5, 1 (personnel not listed) -> (3.2 + 0.8 + 0 + 0.625) / 6.5
+  EXPECT_NEAR(scorer.score(dets), 4.625 / 6.5, 1e-6);
+  // Many devices saturate a group at 1, not above.
+  std::vector<Detection> lined(12, Detection{"Cone", 0.9F, {}});
+  EXPECT_NEAR(scorer.score(lined), 4.0 / 6.5, 1e-6);
+  // crowd_gain 0 and no weights is exactly the paper's formula.
+  CueScorer paper{CueGroupsConfig{}, CueScoringConfig{}};
+  EXPECT_NEAR(paper.score(dets), (0.6 + 0.8 + 0.0 + 0.5) / 4.0, 1e-6);
+}
+
 TEST(Fusion, GatedBlend) {
   FusionConfig f;  // gate 0.45, weight 0.6
   EXPECT_DOUBLE_EQ(fuse_scores(0.5, 0.8, f), 0.6 * 0.5 + 0.4 * 0.8);

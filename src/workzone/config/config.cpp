@@ -1,5 +1,6 @@
 #include "workzone/config/config.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -16,6 +17,7 @@ void visit_config(V& v, C& c) {
   v.section("fusion", [&](auto& s) { visit_fields(s, c.temporal.fusion); });
   v.section("state_machine", [&](auto& s) { visit_fields(s, c.temporal.state_machine); });
   v.named_lists("cue_groups", c.temporal.cue_groups.groups);
+  v.section("cue_scoring", [&](auto& s) { visit_fields(s, c.temporal.cue_scoring); });
   v.section("detector", [&](auto& s) {
     visit_fields(s, c.detector);
     s.section("cue", [&](auto& q) { visit_fields(q, c.cue_detector); });
@@ -24,10 +26,11 @@ void visit_config(V& v, C& c) {
 }
 
 // Collects the numeric fields of a config struct by key, so preset values can be copied field by field
-// with the same key names the YAML uses (fusion and state_machine have numbers only).
+// with the same key names the YAML uses. Named maps are copied whole by the caller.
 struct NumberFields {
   std::vector<std::pair<std::string, double*>> fields;
   void number(const char* key, double& value, double, double) { fields.emplace_back(key, &value); }
+  void named_numbers(const char*, NamedNumbers&, double, double) {}
 };
 
 template <typename T>
@@ -50,6 +53,26 @@ void record_explicit_keys(const YAML::Node& root, const char* section, std::set<
 
 Status check_consistency(const Config& c, const std::string& source) {
   if (auto st = validate(c.cue_detector); !st) return fail(source + ": detector.cue: " + st.error().message);
+  // A preset's weights may name groups a custom cue_groups removed; only weights the YAML set must match.
+  const bool weights_explicit = c.explicit_temporal_keys.contains("cue_scoring.group_weights");
+  for (const auto& [name, weight] : c.temporal.cue_scoring.group_weights) {
+    if (!weights_explicit) break;
+    const auto& groups = c.temporal.cue_groups.groups;
+    if (std::none_of(groups.begin(), groups.end(), [&](const auto& g) { return g.first == name; })) {
+      return fail(source + ": cue_scoring.group_weights." + name + " names no group of cue_groups");
+    }
+  }
+  double weight_sum = 0.0;
+  for (const auto& [name, members] : c.temporal.cue_groups.groups) {
+    double weight = 1.0;
+    for (const auto& [n, w] : c.temporal.cue_scoring.group_weights) {
+      if (n == name) weight = w;
+    }
+    weight_sum += weight;
+  }
+  if (!c.temporal.cue_groups.groups.empty() && weight_sum <= 0.0) {
+    return fail(source + ": cue_scoring.group_weights are all 0: c_yolo would always be 0");
+  }
   const auto& sm = c.temporal.state_machine;
   if (sm.entry_threshold < sm.approach_threshold) {
     return fail(source + ": state_machine.entry_threshold (" + std::to_string(sm.entry_threshold) +
@@ -71,6 +94,7 @@ TemporalConfig preset_temporal(const std::string& resolved) {
   if (resolved == kPresetCue) {
     t.fusion = kCueTemporalPreset.fusion;
     t.state_machine = kCueTemporalPreset.state_machine;
+    t.cue_scoring = cue_preset_scoring();
   }
   return t;
 }
@@ -90,6 +114,10 @@ void apply_preset(Config& config, bool replaying_perception) {
   const TemporalConfig p = preset_temporal(config.resolved_preset);
   copy_unset("fusion", config.temporal.fusion, p.fusion, config.explicit_temporal_keys);
   copy_unset("state_machine", config.temporal.state_machine, p.state_machine, config.explicit_temporal_keys);
+  copy_unset("cue_scoring", config.temporal.cue_scoring, p.cue_scoring, config.explicit_temporal_keys);
+  if (!config.explicit_temporal_keys.contains("cue_scoring.group_weights")) {
+    config.temporal.cue_scoring.group_weights = p.cue_scoring.group_weights;
+  }
 }
 
 Result<Config> parse_config(const std::string& yaml_text, const std::string& source_name) {
@@ -105,12 +133,14 @@ Result<Config> parse_config(const std::string& yaml_text, const std::string& sou
   // Read on top of the paper's values so that explicit keys land there, then fill the rest from the preset.
   config.temporal.fusion = FusionConfig{};
   config.temporal.state_machine = StateMachineConfig{};
+  config.temporal.cue_scoring = CueScoringConfig{};
   ConfigReader reader(root, source_name);
   visit_config(reader, config);
   reader.check_unknown_keys();
   if (auto st = reader.status(); !st) return tl::unexpected(st.error());
   record_explicit_keys(root, "fusion", config.explicit_temporal_keys);
   record_explicit_keys(root, "state_machine", config.explicit_temporal_keys);
+  record_explicit_keys(root, "cue_scoring", config.explicit_temporal_keys);
   apply_preset(config);
   if (auto st = check_consistency(config, source_name); !st) return tl::unexpected(st.error());
   return config;

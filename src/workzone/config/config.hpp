@@ -14,25 +14,26 @@
 namespace workzone {
 
 /// Temporal parameter preset (YAML top-level `preset`). The paper's fusion/state-machine values are
-/// calibrated for a trained YOLO; the training-free cue detector's scores have another distribution (a
-/// zone with only cones and signs caps c_yolo near 0.5), so it gets its own preset (kCueTemporalPreset in
-/// cue_detector.hpp). "auto" = "cue" when the cue detector runs, else "paper".
+/// calibrated for a trained YOLO; the training-free cue detector's scores have another distribution (it
+/// finds channelization reliably and workers or vehicles rarely), so it gets its own preset
+/// (kCueTemporalPreset in cue_detector.hpp). "auto" = "cue" when the cue detector runs, else "paper".
 inline constexpr const char* kPresetAuto = "auto";
 inline constexpr const char* kPresetPaper = "paper";
 inline constexpr const char* kPresetCue = "cue";
 
-/// The fusion/state-machine values of a resolved preset ("paper" = the documented struct defaults, "cue" =
-/// kCueTemporalPreset); cue groups are the defaults either way.
+/// The fusion/state-machine/cue-scoring values of a resolved preset ("paper" = the documented struct
+/// defaults, "cue" = kCueTemporalPreset); cue groups are the defaults either way.
 TemporalConfig preset_temporal(const std::string& resolved);
 
 struct Config {
   std::string preset = kPresetAuto;  // YAML: preset (auto | paper | cue)
   // Default-constructed = what an empty YAML gives: auto with no detector.model runs the cue detector,
   // so the defaults carry the cue preset (parse_config("") == Config{}).
-  TemporalConfig temporal = preset_temporal(kPresetCue);  // YAML: fusion.*, state_machine.*, cue_groups.*
-  DetectorConfig detector;                                // YAML: detector.*
-  CueDetectorConfig cue_detector;                         // YAML: detector.cue.*
-  SpeedConfig speed;                                      // YAML: speed.* (speed.ocr.*, speed.confirm.*)
+  TemporalConfig temporal =
+      preset_temporal(kPresetCue);  // YAML: fusion.*, state_machine.*, cue_groups.*, cue_scoring.*
+  DetectorConfig detector;          // YAML: detector.*
+  CueDetectorConfig cue_detector;   // YAML: detector.cue.*
+  SpeedConfig speed;                // YAML: speed.* (speed.ocr.*, speed.confirm.*)
 
   // Not YAML keys; filled by loading and apply_preset().
   std::string resolved_preset = kPresetCue;  // "paper" or "cue"

@@ -136,13 +136,13 @@ void ConfigReader::named_lists(const char* key, NamedLists& value) {
     if (entry.second.IsSequence()) {
       for (const auto& item : entry.second) {
         if (!item.IsScalar()) {
-          error(item, key, "." + name + " must be a list of strings");
+          error(item, (std::string(key) + "." + name).c_str(), "must be a list of strings");
           return;
         }
         items.push_back(item.Scalar());
       }
     } else if (!entry.second.IsNull()) {
-      error(entry.second, key, "." + name + " must be a list of strings");
+      error(entry.second, (std::string(key) + "." + name).c_str(), "must be a list of strings");
       return;
     }
     auto it = std::find_if(value.begin(), value.end(), [&](const auto& p) { return p.first == name; });
@@ -152,6 +152,36 @@ void ConfigReader::named_lists(const char* key, NamedLists& value) {
       it->second = std::move(items);
     } else {
       value.emplace_back(name, std::move(items));
+    }
+  }
+}
+
+void ConfigReader::named_numbers(const char* key, NamedNumbers& value, double lo, double hi) {
+  YAML::Node n = lookup(key);
+  if (!n) return;
+  if (!n.IsMap()) {
+    error(n, key, "must be a mapping of name to number");
+    return;
+  }
+  for (const auto& entry : n) {
+    const std::string name = entry.first.Scalar();
+    double number = 0.0;
+    if (!entry.second.IsScalar() || !YAML::convert<double>::decode(entry.second, number) ||
+        !std::isfinite(number)) {
+      error(entry.second, (std::string(key) + "." + name).c_str(), "must be a number");
+      return;
+    }
+    if (number < lo || number > hi) {
+      std::ostringstream range;
+      range << "= " << number << " is out of range [" << lo << ", " << hi << "]";
+      error(entry.second, (std::string(key) + "." + name).c_str(), range.str());
+      return;
+    }
+    auto it = std::find_if(value.begin(), value.end(), [&](const auto& p) { return p.first == name; });
+    if (it != value.end()) {
+      it->second = number;
+    } else {
+      value.emplace_back(name, number);
     }
   }
 }
@@ -184,6 +214,12 @@ void ConfigWriter::text_list(const char* key, const std::vector<std::string>& va
 void ConfigWriter::named_lists(const char* key, const NamedLists& value) {
   out_ << YAML::Key << key << YAML::Value << YAML::BeginMap;
   for (const auto& [name, items] : value) out_ << YAML::Key << name << YAML::Value << YAML::Flow << items;
+  out_ << YAML::EndMap;
+}
+
+void ConfigWriter::named_numbers(const char* key, const NamedNumbers& value, double, double) {
+  out_ << YAML::Key << key << YAML::Value << YAML::BeginMap;
+  for (const auto& [name, number] : value) out_ << YAML::Key << name << YAML::Value << number;
   out_ << YAML::EndMap;
 }
 

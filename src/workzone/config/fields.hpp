@@ -15,6 +15,7 @@
 namespace workzone {
 
 using NamedLists = std::vector<std::pair<std::string, std::vector<std::string>>>;
+using NamedNumbers = std::vector<std::pair<std::string, double>>;
 
 /// Reads one YAML mapping into config fields. Unknown keys, wrong types and out-of-range values become
 /// errors that name the file, the line and the dotted key; the first error is reported by `status()`.
@@ -30,6 +31,8 @@ class ConfigReader {
   void text_list(const char* key, std::vector<std::string>& value);
   /// A mapping of name -> list of strings. Listed names replace or add entries; an empty list removes one.
   void named_lists(const char* key, NamedLists& value);
+  /// A mapping of name -> number in [lo, hi]. Listed names replace or add entries.
+  void named_numbers(const char* key, NamedNumbers& value, double lo, double hi);
 
   template <typename Fn>
   void section(const char* key, Fn&& fn) {
@@ -79,6 +82,7 @@ class ConfigWriter {
   }
   void text_list(const char* key, const std::vector<std::string>& value);
   void named_lists(const char* key, const NamedLists& value);
+  void named_numbers(const char* key, const NamedNumbers& value, double, double);
   template <typename Fn>
   void section(const char* key, Fn&& fn) {
     out_ << YAML::Key << key << YAML::Value << YAML::BeginMap;

@@ -15,8 +15,8 @@
 // frames. 0.5 means the candidate passes the hard tests but only marginally on the soft ones (small,
 // washed out, ambiguous shape, or just appeared): treat it as "about even odds". Nothing below
 // `min_score` is emitted. Scores are designed so that one close, clear device of a group drives that
-// group's term of c_yolo to ~0.9-1.0, because the temporal core averages the per-group maxima over four
-// groups and needs several groups near 1 to reach the paper's entry threshold (0.70).
+// group's term of c_yolo to ~0.9-1.0; the cue preset (kCueTemporalPreset) weighs the groups by how
+// reliable this detector is in each.
 #include <memory>
 #include <string>
 #include <type_traits>
@@ -124,27 +124,44 @@ void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, Cu
 }
 
 /// Temporal preset for this detector (`preset: cue`, and what `preset: auto` selects when the cue detector
-/// runs). Its c_yolo rarely exceeds ~0.5-0.6 (a zone with cones and signs fills 2 of 4 cue groups), so the
-/// paper's entry threshold of 0.70 is reached on half the development clips only.
-/// Where the numbers come from: `workzone calibrate` (event F1, <= 5 false activations/h, flicker penalty
-/// 0.02) on perception traces of the 10 labelled clips + 4 negatives (tests/data/labels), 2-fold 5/5 split
-/// with the negatives in both training sets, then a run on all 14. The three optima agreed closely
-/// (ema_beta 0.05-0.10, approach 0.19-0.29, entry 0.53-0.59, exit 0.34-0.44, outside_confirm_s 2.6-3);
-/// these are their rounded consensus, scored on both held-out halves: overlap event F1 0.89 on each (paper
-/// values: 0.89 / 0.33), no false activation on the negatives. The slow EMA and the long outside
-/// confirmation are what remove the flicker of a per-frame colour detector (7 vs 18.6 changes/min).
-/// The offline suggestion approach 0.15 / entry 0.40 / exit 0.25 reached every zone but activated on 2 of
-/// the 4 negatives. clip_gate and yolo_weight stay the paper's: the traces carry no verifier score, so
-/// they cannot be calibrated here.
+/// runs). The detector finds channelization far more reliably than workers or vehicles (on the labelled
+/// development clips: a channelization detection in 97% of INSIDE frames and 74% of APPROACHING frames, mean
+/// best score 0.82 vs 0.49; workers and vehicles fire in ~50% / ~30% of frames of either state), so the
+/// paper's equal-weight mean over four groups buried the one reliable cue: c_yolo stayed near 0.25-0.5 inside
+/// zones and INSIDE came 5.6 s late on average (frame accuracy 0.47, 8/10 zones entered).
+/// Where the numbers come from: per-frame traces of the 10 labelled clips + 4 negatives (tests/data/labels),
+/// `tools/tune_cue_preset.py` (a grid over group weights, crowd gain, EMA and thresholds, the same rules as
+/// the C++ core), 2-fold split A = boston, chicago, denver, indianapolis, phoenix / B = the other five, the
+/// negatives in both. Chosen from the plateau where both folds reach every zone with no false INSIDE and no
+/// APPROACHING on a negative: mean frame accuracy 0.76 (A 0.68 / B 0.84), INSIDE event recall 10/10,
+/// precision 10/10 (reference harness). approach_threshold 0.15 rather than the slightly better 0.10: 0.10
+/// with ema_beta 0.05 already activated on a negative clip. The slow EMA (time constant ~1.1 s at 30 fps)
+/// and the long outside confirmation remove the flicker of a per-frame colour detector.
+/// clip_gate and yolo_weight stay the paper's: the traces carry no verifier score.
 struct CueTemporalPreset {
-  FusionConfig fusion{.clip_gate = 0.45, .yolo_weight = 0.6, .ema_beta = 0.08};
-  StateMachineConfig state_machine{.approach_threshold = 0.19,
-                                   .entry_threshold = 0.58,
-                                   .exit_threshold = 0.34,
+  FusionConfig fusion{.clip_gate = 0.45, .yolo_weight = 0.6, .ema_beta = 0.03};
+  StateMachineConfig state_machine{.approach_threshold = 0.15,
+                                   .entry_threshold = 0.55,
+                                   .exit_threshold = 0.25,
                                    .outside_confirm_s = 3.0,
                                    .approach_timeout_s = 40.0};
+  double channelization_weight = 4.0;
+  double signage_weight = 1.0;
+  double equipment_weight = 0.25;
+  double personnel_weight = 0.25;
+  double crowd_gain = 0.25;
 };
 inline constexpr CueTemporalPreset kCueTemporalPreset{};
+
+/// kCueTemporalPreset's cue scoring, keyed by the default cue group names.
+inline CueScoringConfig cue_preset_scoring() {
+  const CueTemporalPreset& p = kCueTemporalPreset;
+  return CueScoringConfig{.group_weights = {{"channelization", p.channelization_weight},
+                                            {"signage", p.signage_weight},
+                                            {"equipment", p.equipment_weight},
+                                            {"personnel", p.personnel_weight}},
+                          .crowd_gain = p.crowd_gain};
+}
 
 /// Class name of white rectangular regulatory sign proposals (speed limits for OCR). It belongs to no cue
 /// group, so it never raises c_yolo.

@@ -169,7 +169,7 @@ StateIntervals replay_states(const TemporalConfig& config, const ReplayClip& cli
 }
 
 StateIntervals threshold_states(const ReplayClip& clip, const TemporalConfig& config, bool use_verification) {
-  const CueScorer scorer(config.cue_groups);
+  const CueScorer scorer(config.cue_groups, config.cue_scoring);
   std::vector<std::int64_t> frames;
   std::vector<ZoneState> states;
   for (const auto& f : clip.frames) {

@@ -4,8 +4,15 @@
 
 namespace workzone {
 
-CueScorer::CueScorer(CueGroupsConfig config) : config_(std::move(config)) {
+CueScorer::CueScorer(CueGroupsConfig config, CueScoringConfig scoring)
+    : config_(std::move(config)), crowd_gain_(scoring.crowd_gain) {
   for (int g = 0; g < static_cast<int>(config_.groups.size()); ++g) {
+    double weight = 1.0;
+    for (const auto& [name, w] : scoring.group_weights) {
+      if (name == config_.groups[g].first) weight = w;
+    }
+    weights_.push_back(weight);
+    weight_sum_ += weight;
     for (const std::string& name : config_.groups[g].second) {
       if (!name.empty() && name.back() == '*') {
         prefixes_.emplace_back(name.substr(0, name.size() - 1), g);
@@ -43,10 +50,22 @@ std::vector<double> CueScorer::group_maxima(const std::vector<Detection>& detect
 }
 
 double CueScorer::score(const std::vector<Detection>& detections) const {
-  if (config_.groups.empty()) return 0.0;
-  double sum = 0.0;
-  for (double m : group_maxima(detections)) sum += m;
-  return sum / static_cast<double>(config_.groups.size());
+  if (config_.groups.empty() || weight_sum_ <= 0.0) return 0.0;
+  const std::size_t n = config_.groups.size();
+  std::vector<double> maxima(n, 0.0);
+  std::vector<double> sums(n, 0.0);
+  for (const Detection& d : detections) {
+    const int g = group_of(d.class_name);
+    if (g < 0) continue;
+    maxima[g] = std::max(maxima[g], static_cast<double>(d.score));
+    sums[g] += d.score;
+  }
+  double total = 0.0;
+  for (std::size_t g = 0; g < n; ++g) {
+    const double term = std::min(1.0, maxima[g] + crowd_gain_ * (sums[g] - maxima[g]));
+    total += weights_[g] * term;
+  }
+  return total / weight_sum_;
 }
 
 }  // namespace workzone

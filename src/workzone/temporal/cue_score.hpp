@@ -8,10 +8,12 @@
 
 namespace workzone {
 
-/// c_yolo(t) = (1/|G|) * sum over groups g of the max score of the detections in g (0 for an empty group).
+/// c_yolo(t) = sum_g w_g * term_g / sum_g w_g, term_g = min(1, max_g + crowd_gain * (sum_g - max_g)) over
+/// the scores of the detections in group g (0 for an empty group). With the default scoring (all w_g = 1,
+/// crowd_gain 0) this is the paper's mean over groups of the best score in each group.
 class CueScorer {
  public:
-  explicit CueScorer(CueGroupsConfig config);
+  explicit CueScorer(CueGroupsConfig config, CueScoringConfig scoring = {});
 
   double score(const std::vector<Detection>& detections) const;
   /// Best score per group, in config order (for diagnostics and the overlay).
@@ -22,6 +24,9 @@ class CueScorer {
 
  private:
   CueGroupsConfig config_;
+  std::vector<double> weights_;  // per group, in config order
+  double weight_sum_ = 0.0;
+  double crowd_gain_ = 0.0;
   std::unordered_map<std::string, int> exact_;
   std::vector<std::pair<std::string, int>> prefixes_;
   mutable std::unordered_map<std::string, int> cache_;  // resolved names, prefix matches included

@@ -43,6 +43,26 @@ struct CueGroupsConfig {
   };
 };
 
+/// How the per-group maxima combine into c_yolo. The paper: every group weighs the same and only the best
+/// detection of a group counts (empty weights, crowd_gain 0). A detector whose groups differ in
+/// reliability (the training-free cue detector finds channelization far more reliably than workers or
+/// vehicles) is better served by unequal weights and by counting how many devices line the road.
+struct CueScoringConfig {
+  // Weight per cue group name (a group not listed weighs 1). c_yolo = sum_g w_g * term_g / sum_g w_g,
+  // so weights are relative. Raise a group's weight when its detections are reliable evidence on their own.
+  NamedNumbers group_weights;
+  // term_g = min(1, max_g + crowd_gain * (sum of the group's other detection scores)). 0 = the paper's
+  // max only. 0.25 lets four extra clear cones add one full unit: a lined lane saturates the group even
+  // when no single device is close, while one stray cone stays at its own score.
+  double crowd_gain = 0.0;
+};
+
+template <typename V, typename C>
+void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, CueScoringConfig> {
+  v.named_numbers("group_weights", c.group_weights, 0.0, 100.0);
+  v.number("crowd_gain", c.crowd_gain, 0.0, 1.0);
+}
+
 template <typename V, typename C>
 void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, FusionConfig> {
   v.number("clip_gate", c.clip_gate, 0.0, 1.0);

@@ -12,6 +12,7 @@ struct TemporalConfig {
   FusionConfig fusion;
   StateMachineConfig state_machine;
   CueGroupsConfig cue_groups;
+  CueScoringConfig cue_scoring;
 };
 
 struct TemporalOutput {
@@ -31,7 +32,7 @@ class TemporalCore {
  public:
   explicit TemporalCore(const TemporalConfig& config)
       : fusion_(config.fusion),
-        scorer_(config.cue_groups),
+        scorer_(config.cue_groups, config.cue_scoring),
         ema_(config.fusion.ema_beta),
         machine_(config.state_machine) {}
 
