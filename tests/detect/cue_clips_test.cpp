@@ -1,7 +1,9 @@
 // Development harness on the shared real clips: CueDetector + TemporalCore with default configs, scored
 // against tests/data/labels/clips.json with the reference metric definitions. Prints one line per clip.
 // Skips when ../shared is absent. Set WORKZONE_CUE_OUT=DIR to also write <clip>_timeline.csv files and
-// WORKZONE_CUE_DEBUG=DIR to write every 15th frame with the detections drawn.
+// WORKZONE_CUE_DEBUG=DIR to write every 15th frame with the detections drawn, WORKZONE_CUE_CONFIG=FILE.yaml
+// to run another configuration, WORKZONE_CUE_DARKEN=F to scale every frame's brightness by F (plus sensor
+// noise) to measure the low-light path.
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -38,16 +40,14 @@ std::string env_or_empty(const char* name) {
   return v ? v : "";
 }
 
-ClipRun run_clip(const fs::path& video, const std::string& debug_dir, double darken = 1.0) {
+ClipRun run_clip(const fs::path& video, const Config& config, const std::string& debug_dir, double darken) {
   ClipRun run;
   cv::VideoCapture cap(video.string());
   if (!cap.isOpened()) return run;
   run.fps = cap.get(cv::CAP_PROP_FPS);
   if (!(run.fps > 0)) run.fps = 30;
-  CueDetector detector;
-  // The default config's temporal values (preset auto -> cue, since no model is set): the harness measures
-  // what `workzone run` does out of the box.
-  TemporalCore core(Config{}.temporal);
+  CueDetector detector(config.cue_detector);
+  TemporalCore core(config.temporal);
   cv::Mat frame;
   cv::RNG rng(7);
   for (std::int64_t i = 0; cap.read(frame); ++i) {
@@ -123,6 +123,14 @@ TEST(CueClips, RealClipsAgainstDevelopmentLabels) {
   const std::string only = env_or_empty("WORKZONE_CUE_ONLY");
   const double darken =
       env_or_empty("WORKZONE_CUE_DARKEN").empty() ? 1.0 : std::stod(env_or_empty("WORKZONE_CUE_DARKEN"));
+  // Without WORKZONE_CUE_CONFIG: the default config (preset auto -> cue, since no model is set), so the
+  // harness measures what `workzone run` does out of the box.
+  Config config;
+  if (const std::string path = env_or_empty("WORKZONE_CUE_CONFIG"); !path.empty()) {
+    auto loaded = load_config(path);
+    ASSERT_TRUE(loaded) << loaded.error().message;
+    config = *loaded;
+  }
   double acc_sum = 0;
   int n_clips = 0;
   int gt_events = 0, gt_hit = 0, pred_events = 0, pred_hit = 0, neg_inside = 0, neg_app = 0;
@@ -132,7 +140,7 @@ TEST(CueClips, RealClipsAgainstDevelopmentLabels) {
     const bool negative = !fs::exists(video);
     if (negative) video = shared / "data/negatives" / key;
     if (!fs::exists(video)) continue;
-    const ClipRun run = run_clip(video, debug_dir, darken);
+    const ClipRun run = run_clip(video, config, debug_dir, darken);
     ASSERT_FALSE(run.frames.empty()) << video;
     if (!out_dir.empty()) {
       std::ofstream csv(out_dir + "/" + video.stem().string() + "_timeline.csv");
@@ -177,9 +185,12 @@ TEST(CueClips, RealClipsAgainstDevelopmentLabels) {
         neg_inside, neg_app);
   EXPECT_EQ(neg_inside, 0);
   // The negatives are ~14 s in all, so one APPROACHING activation is already far above the 5/h budget.
-  if (only.empty()) {
+  if (only.empty() && darken == 1.0 && env_or_empty("WORKZONE_CUE_CONFIG").empty()) {
     EXPECT_EQ(neg_app, 0);
-    // Regression floor at the calibrated cue preset's development result (8 of 10 zones reached).
-    EXPECT_GE(gt_hit, 8);
+    // Regression floors just under the cue preset's development result (all 10 zones reached, one
+    // zone entered twice, mean frame accuracy 0.76 without a verifier).
+    EXPECT_EQ(gt_hit, gt_events);
+    EXPECT_GE(pred_hit, pred_events - 1);
+    EXPECT_GE(acc_sum / n_clips, 0.72);
   }
 }
