@@ -74,7 +74,23 @@ TEST(OnnxDetector, RefusesOutputThatDoesNotMatchNames) {
   const std::string& m = det.error().message;
   EXPECT_NE(m.find("[1, 10, 4]"), std::string::npos) << m;
   EXPECT_NE(m.find("3 class names"), std::string::npos) << m;
-  EXPECT_NE(m.find("6 or"), std::string::npos) << m;
+  EXPECT_NE(m.find("the model has 6 classes in the YOLOv8/11/12 layout"), std::string::npos) << m;
+  EXPECT_EQ(m.find("-1"), std::string::npos) << "a negative class count fits no layout: " << m;
+}
+
+TEST(YoloLayout, ShapeErrorNamesOnlyTheClassCountsALayoutCanGive) {
+  auto both = resolve_layout({1, 52, 85}, 3);  // 48 classes as v8, 80 as v5
+  ASSERT_FALSE(both);
+  EXPECT_NE(
+      both.error().message.find("48 classes in the YOLOv8/11/12 layout or 80 classes in the YOLOv5 layout"),
+      std::string::npos)
+      << both.error().message;
+  auto neither = resolve_layout({1, 2, 3, 4}, 3);
+  ASSERT_FALSE(neither);
+  EXPECT_NE(neither.error().message.find("fits neither layout"), std::string::npos)
+      << neither.error().message;
+  EXPECT_TRUE(resolve_layout({1, 7, 8400}, 3));
+  EXPECT_TRUE(resolve_layout({1, 25200, 8}, 3));
 }
 
 TEST(OnnxDetector, RefusesNonImageInput) {

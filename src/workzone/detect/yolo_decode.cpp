@@ -47,12 +47,19 @@ Result<YoloLayout> resolve_layout(const std::vector<std::int64_t>& shape, std::s
     if (shape[1] == 4 + nc && shape[2] > 0) return YoloLayout::kChannelsFirst;
     if (shape[2] == 5 + nc && shape[1] > 0) return YoloLayout::kAnchorsFirst;
   }
+  // Name only the class counts a layout can actually give (a dimension below 5 fits no YOLOv5 model).
+  std::string implied;
+  if (shape.size() == 3 && shape[0] == 1) {
+    if (shape[1] > 4) implied = std::to_string(shape[1] - 4) + " classes in the YOLOv8/11/12 layout";
+    if (shape[2] > 5) {
+      implied +=
+          (implied.empty() ? "" : " or ") + std::to_string(shape[2] - 5) + " classes in the YOLOv5 layout";
+    }
+  }
   return fail("model output shape [" + dims + "] does not match " + std::to_string(num_classes) +
               " class names: expected [1, " + std::to_string(4 + nc) + ", N] (YOLOv8/11/12) or [1, N, " +
-              std::to_string(5 + nc) + "] (YOLOv5), i.e. the model has " +
-              (shape.size() == 3 ? std::to_string(shape[1] - 4) + " or " + std::to_string(shape[2] - 5)
-                                 : std::string("an unknown number of")) +
-              " classes");
+              std::to_string(5 + nc) + "] (YOLOv5); " +
+              (implied.empty() ? std::string("this shape fits neither layout") : "the model has " + implied));
 }
 
 std::vector<Detection> decode_yolo(const float* data, const std::vector<std::int64_t>& shape,
