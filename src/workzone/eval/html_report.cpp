@@ -10,6 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "workzone/eval/report.hpp"
+
 namespace workzone::eval {
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -122,24 +124,13 @@ void metrics_section(std::ostringstream& h, const json& m) {
       << "</td></tr>";
   }
   h << "</table><h3>Per video</h3><div class=scroll><table><tr><th>video</th>";
-  const char* cols[] = {"frame_accuracy",
-                        "event_precision",
-                        "event_recall",
-                        "transition_precision",
-                        "transition_recall",
-                        "mean_iou",
-                        "macro_f1",
-                        "entry_timing_mae_frames",
-                        "advisory_timing_mae_frames",
-                        "false_activations_per_hour",
-                        "flicker_per_min"};
+  const auto cols = per_video_columns();
   for (const char* c : cols) h << "<th>" << c << "</th>";
   h << "</tr>";
   for (const auto& [video, v] : m["per_video"].items()) {
     h << "<tr><td>" << escape(video) << "</td>";
     if (v.contains("error")) {
-      h << "<td style=\"text-align:left\" colspan=" << std::size(cols) << ">" << cell(v["error"])
-        << "</td></tr>";
+      h << "<td style=\"text-align:left\" colspan=" << cols.size() << ">" << cell(v["error"]) << "</td></tr>";
       continue;
     }
     for (const char* c : cols) h << "<td>" << cell(v.value(c, json())) << "</td>";

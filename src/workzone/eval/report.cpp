@@ -7,6 +7,23 @@
 #include <sstream>
 
 namespace workzone::eval {
+
+std::span<const char* const> per_video_columns() {
+  static constexpr const char* kColumns[] = {"frame_accuracy",
+                                             "event_precision",
+                                             "event_recall",
+                                             "event_overlap_precision",
+                                             "event_overlap_recall",
+                                             "transition_precision",
+                                             "transition_recall",
+                                             "mean_iou",
+                                             "macro_f1",
+                                             "entry_timing_mae_frames",
+                                             "advisory_timing_mae_frames",
+                                             "false_activations_per_hour",
+                                             "flicker_per_min"};
+  return kColumns;
+}
 namespace fs = std::filesystem;
 
 namespace {
@@ -74,29 +91,17 @@ std::string report_to_markdown(const EvalReport& report, const EvalOptions& opti
        << fmt(get(s, name + "_median")) << " | " << fmt(get(s, name + "_n")) << " |\n";
   }
 
-  const char* cols[] = {"frame_accuracy",
-                        "event_precision",
-                        "event_recall",
-                        "event_overlap_precision",
-                        "event_overlap_recall",
-                        "transition_precision",
-                        "transition_recall",
-                        "mean_iou",
-                        "macro_f1",
-                        "entry_timing_mae_frames",
-                        "advisory_timing_mae_frames",
-                        "false_activations_per_hour",
-                        "flicker_per_min"};
+  const auto cols = per_video_columns();
   md << "\n## Per video\n\n| video |";
   for (const char* c : cols) md << " " << c << " |";
   md << "\n|---|";
-  for (std::size_t i = 0; i < std::size(cols); ++i) md << "---|";
+  for (std::size_t i = 0; i < cols.size(); ++i) md << "---|";
   md << "\n";
   for (const auto& v : report.videos) {
     md << "| " << v.video << " |";
     if (v.error) {
       md << " " << *v.error;
-      for (std::size_t i = 1; i < std::size(cols); ++i) md << " |";
+      for (std::size_t i = 1; i < cols.size(); ++i) md << " |";
       md << " |\n";
       continue;
     }

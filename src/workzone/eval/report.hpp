@@ -1,5 +1,6 @@
 #pragma once
 // Serialises evaluation results: JSON with sorted keys (nlohmann's std::map objects), and a Markdown table.
+#include <span>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -8,6 +9,9 @@
 #include "workzone/eval/metrics.hpp"
 
 namespace workzone::eval {
+
+/// The metrics shown per video in the Markdown and HTML reports, in column order.
+std::span<const char* const> per_video_columns();
 
 nlohmann::json metrics_to_json(const MetricMap& metrics);
 /// {"options": {...}, "per_video": {video: metrics | {"error": ...}}, "summary": {...}}
