@@ -161,6 +161,22 @@ TEST(CueDetector, RejectsARedCarWithTailLights) {
   EXPECT_LT(c_yolo(detect_steady(detector, img)), 0.1);
 }
 
+// Two red cars side by side on sunlit (pale) asphalt, each with a pale rear window between body and trunk:
+// the banded pattern of a drum, and the pair as wide as a barricade.
+TEST(CueDetector, TwoRedCarsSideBySideAreNeitherDrumsNorABarricade) {
+  cv::Mat img = road_scene();
+  cv::rectangle(img, {0, 203, 722, 203}, cv::Scalar(165, 168, 170), cv::FILLED);  // sunlit asphalt
+  for (int x : {250, 400}) {
+    cv::rectangle(img, {x, 240, 120, 70}, cv::Scalar(40, 30, 185), cv::FILLED);        // red body (H ~177)
+    cv::rectangle(img, {x + 15, 250, 90, 18}, cv::Scalar(200, 200, 205), cv::FILLED);  // pale rear window
+  }
+  CueDetector detector;
+  for (const Detection& d : detect_steady(detector, img)) {
+    EXPECT_NE(d.class_name, "Drum") << d.score << " at " << d.box;
+    EXPECT_NE(d.class_name, "Barricade") << d.score << " at " << d.box;
+  }
+}
+
 TEST(CueDetector, RejectsABrickFacadeAndATrafficLight) {
   cv::Mat img = road_scene();
   // Brick: rows of red-brown bricks with mortar, over the upper left of the frame and down to the kerb.

@@ -225,7 +225,8 @@ void CueDetector::Impl::orange_candidates(std::vector<Candidate>& out) const {
         if (gap > std::max(2.0, 1.2 * std::max(a.width, b.width))) continue;
         const int x0 = std::min(a.x + a.width, b.x + b.width);
         const int y0 = std::max(a.y, b.y);
-        if (gap == 0 || fraction(pale, cv::Rect(x0, y0, gap, y_ov)) >= 0.3) {
+        // Side by side, only a white gap counts: sunlit asphalt is pale too and would join two red cars.
+        if (gap == 0 || fraction(night ? pale : white, cv::Rect(x0, y0, gap, y_ov)) >= 0.3) {
           uf.unite(i, j);
           ++hmerges[static_cast<std::size_t>(i)];
         }
@@ -291,8 +292,10 @@ void CueDetector::Impl::orange_candidates(std::vector<Candidate>& out) const {
       consider(window(a, 0.8, 1.2, 3.2, 4.5) * (1.0 - taper_weight * ramp(s.taper, 0.65, 0.95)) *
                    window(s.fill, 0.2, 0.35, 0.85, 0.97) * q_row,
                "Cone", kChannel);
-      // Drum: two or more bands of about equal width, with white between them.
-      if (g.bands >= 2)
+      // Drum: two or more bands of about equal width, with white between them. Drums and barricades are
+      // not considered for red-shifted groups: a red car's body and trunk around a pale rear window (or two
+      // red cars side by side) form the same banded pattern, and shaded devices are rarely that red.
+      if (g.bands >= 2 && s.mean_h >= 2.0)
         consider(window(a, 0.7, 1.0, 2.2, 2.8) * ramp(s.taper, 0.55, 0.8) *
                      window(white_frac, 0.05, 0.12, 0.6, 0.8) * window(r, 0.06, 0.12, 1.6, 2.4),
                  "Drum", kChannel);
@@ -305,7 +308,7 @@ void CueDetector::Impl::orange_candidates(std::vector<Candidate>& out) const {
         consider(window(a, 3.5, 4.5, 12.0, 20.0) * (white_frac >= 0.05 ? 1.0 : 0.6) * q_row, "Tubular Marker",
                  kChannel);
       // Barricade: wide striped rails, raised on legs (so its orange part may end above the ground).
-      if (g.hmerges >= 1 || white_frac >= 0.2)
+      if ((g.hmerges >= 1 || white_frac >= 0.2) && s.mean_h >= 2.0)
         consider(window(w / h, 1.2, 1.6, 6.0, 10.0) * window(r, 0.04, 0.1, 1.5, 2.5), "Barricade", kChannel);
       // Orange plastic barrier / water-filled wall: wide, solid, no white.
       if (g.bands == 1 && white_frac < 0.2 && s.mean_h >= 4.0)
