@@ -7,28 +7,12 @@
 
 #include <opencv2/core.hpp>
 
+#include "workzone/core/inference_runtime.hpp"
 #include "workzone/core/result.hpp"
 #include "workzone/speed/ocr_config.hpp"
 #include "workzone/speed/text_geometry.hpp"
 
 namespace workzone {
-
-/// Owns the process's one Ort::Env. Create it once (in main or the pipeline) and pass it to every
-/// model-backed stage; ONNX Runtime's environment is process-wide and must outlive all sessions.
-class InferenceRuntime {
- public:
-  static Result<std::shared_ptr<InferenceRuntime>> create();
-  ~InferenceRuntime();
-  InferenceRuntime(const InferenceRuntime&) = delete;
-  InferenceRuntime& operator=(const InferenceRuntime&) = delete;
-
-  struct Impl;
-  Impl& impl() { return *impl_; }
-
- private:
-  explicit InferenceRuntime(std::unique_ptr<Impl> impl);
-  std::unique_ptr<Impl> impl_;
-};
 
 /// The model directory of a config: `model_dir`, or the set-up's .deps/models/ppocr when it is empty.
 std::string ocr_model_dir(const OcrConfig& config);

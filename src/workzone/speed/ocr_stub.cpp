@@ -4,17 +4,12 @@
 
 namespace workzone {
 
-struct InferenceRuntime::Impl {};
 struct TextDetector::Impl {};
 struct TextRecognizer::Impl {};
 
 namespace {
 const char* kNoOrt = "this build has no ONNX Runtime (run scripts/setup.sh and reconfigure)";
 }
-
-InferenceRuntime::InferenceRuntime(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
-InferenceRuntime::~InferenceRuntime() = default;
-Result<std::shared_ptr<InferenceRuntime>> InferenceRuntime::create() { return fail(kNoOrt); }
 
 TextDetector::TextDetector(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 TextDetector::TextDetector(TextDetector&&) noexcept = default;

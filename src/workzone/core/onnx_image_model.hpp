@@ -1,0 +1,48 @@
+#pragma once
+// One ONNX model with a single float image input [N, 3, H, W] and a single float output, on the shared
+// InferenceRuntime. The image-level stages (CLIP verifier, scene classifier) check the shapes against what
+// they need and run it on one pre-processed frame (image_tensor.hpp).
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "workzone/core/inference_runtime.hpp"
+#include "workzone/core/result.hpp"
+
+namespace workzone {
+
+/// "[1, 3, 224, 224]"; -1 marks a dynamic dimension.
+std::string shape_text(const std::vector<std::int64_t>& shape);
+
+struct ModelOutput {
+  std::vector<float> values;
+  std::vector<std::int64_t> shape;
+};
+
+class OnnxImageModel {
+ public:
+  /// Loads `path` ("<role> model not found: <path>" when absent). Refuses models that do not have exactly
+  /// one input and one output.
+  static Result<OnnxImageModel> load(std::shared_ptr<InferenceRuntime> runtime, const std::string& path,
+                                     int threads, const std::string& role);
+  OnnxImageModel(OnnxImageModel&&) noexcept;
+  OnnxImageModel& operator=(OnnxImageModel&&) noexcept;
+  ~OnnxImageModel();
+
+  /// As declared by the model; -1 for dynamic dimensions.
+  const std::vector<std::int64_t>& input_shape() const;
+  const std::vector<std::int64_t>& output_shape() const;
+  const std::string& path() const;
+
+  /// Runs on one tensor of `shape` (data is read, not copied).
+  Result<ModelOutput> run(std::vector<float>& input, const std::vector<std::int64_t>& shape);
+
+  struct Impl;
+
+ private:
+  explicit OnnxImageModel(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace workzone
