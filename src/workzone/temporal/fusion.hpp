@@ -20,6 +20,8 @@ class Ema {
     return value_;
   }
   double value() const { return value_; }
+  /// Changes the smoothing from the next update on; the current value is kept.
+  void set_beta(double beta) { beta_ = beta; }
 
  private:
   double beta_;

@@ -23,6 +23,10 @@ class ZoneStateMachine {
   std::optional<StateTransition> step(double s, double time_sec);
 
   ZoneState state() const { return state_; }
+  const StateMachineConfig& config() const { return config_; }
+  /// New thresholds and durations from the next step on; the state, its entry time and the running
+  /// below-approach timer are kept (used when the scene context changes mid-drive).
+  void set_config(const StateMachineConfig& config) { config_ = config; }
   /// Time at which the current state was entered (the first step's time for the initial OUTSIDE).
   double state_entered_sec() const { return entered_sec_; }
 

@@ -50,6 +50,16 @@ class TemporalCore {
   }
 
   const CueScorer& scorer() const { return scorer_; }
+  const FusionConfig& fusion() const { return fusion_; }
+  const StateMachineConfig& state_machine() const { return machine_.config(); }
+
+  /// Swaps the fusion weights/gate, EMA beta and state-machine thresholds from the next frame on without
+  /// resetting the EMA value or the state (scene-context presets). Cue groups stay as constructed.
+  void set_parameters(const FusionConfig& fusion, const StateMachineConfig& state_machine) {
+    fusion_ = fusion;
+    ema_.set_beta(fusion.ema_beta);
+    machine_.set_config(state_machine);
+  }
 
  private:
   FusionConfig fusion_;
