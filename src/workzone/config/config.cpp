@@ -23,6 +23,8 @@ void visit_config(V& v, C& c) {
     s.section("cue", [&](auto& q) { visit_fields(q, c.cue_detector); });
   });
   v.section("speed", [&](auto& s) { visit_fields(s, c.speed); });
+  v.section("verifier", [&](auto& s) { visit_fields(s, c.verifier); });
+  v.section("scene_context", [&](auto& s) { visit_fields(s, c.scene_context); });
 }
 
 // Collects the numeric fields of a config struct by key, so preset values can be copied field by field
@@ -84,6 +86,11 @@ Status check_consistency(const Config& c, const std::string& source) {
                 ") must not be above state_machine.entry_threshold (" + std::to_string(sm.entry_threshold) +
                 ")");
   }
+  if (c.verifier.type == "clip" &&
+      (c.verifier.clip.image_encoder.empty() || c.verifier.clip.text_embeddings.empty()))
+    return fail(source +
+                ": verifier.type clip needs verifier.clip.image_encoder and verifier.clip.text_embeddings");
+  if (auto st = validate(c.scene_context, c.temporal); !st) return fail(source + ": " + st.error().message);
   return {};
 }
 

@@ -5,11 +5,13 @@
 #include <set>
 #include <string>
 
+#include "workzone/context/scene_context_config.hpp"
 #include "workzone/core/result.hpp"
 #include "workzone/detect/cue_detector.hpp"
 #include "workzone/detect/detector_config.hpp"
 #include "workzone/speed/speed_reader_config.hpp"
 #include "workzone/temporal/temporal_core.hpp"
+#include "workzone/verify/verifier_config.hpp"
 
 namespace workzone {
 
@@ -34,6 +36,10 @@ struct Config {
   DetectorConfig detector;          // YAML: detector.*
   CueDetectorConfig cue_detector;   // YAML: detector.cue.*
   SpeedConfig speed;                // YAML: speed.* (speed.ocr.*, speed.confirm.*)
+
+  // Image-level model stages, off by default (no weights ship with workzone).
+  VerifierConfig verifier;           // YAML: verifier.* (verifier.clip.*)
+  SceneContextConfig scene_context;  // YAML: scene_context.* (presets.<context>.*)
 
   // Not YAML keys; filled by loading and apply_preset().
   std::string resolved_preset = kPresetCue;  // "paper" or "cue"
