@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "workzone/context/scene_context_stage.hpp"
 #include "workzone/detect/detector_factory.hpp"
 #include "workzone/detect/perception_io.hpp"
 #include "workzone/io/frame_source.hpp"
@@ -17,6 +18,8 @@
 #include "workzone/output/timeline_writer.hpp"
 #include "workzone/speed/speed_stage.hpp"
 #include "workzone/temporal/temporal_core.hpp"
+#include "workzone/verify/verifier_factory.hpp"
+#include "workzone/verify/verifier_stage.hpp"
 
 namespace workzone {
 namespace fs = std::filesystem;
@@ -26,10 +29,10 @@ std::string RunSummary::one_line() const {
   std::snprintf(buf, sizeof buf,
                 "%lld frames (%.1f s of input) in %.2f s = %.1f fps | OUTSIDE %.1f s, APPROACHING %.1f s, "
                 "INSIDE %.1f s, "
-                "EXITING %.1f s | %d transitions | detector %s (preset %s), verifier %s",
+                "EXITING %.1f s | %d transitions | detector %s (preset %s), verifier %s, scene context %s",
                 static_cast<long long>(frames), seconds_media, seconds_wall, fps(), seconds_in_state[0],
                 seconds_in_state[1], seconds_in_state[2], seconds_in_state[3], transitions, detector.c_str(),
-                preset.c_str(), verifier.c_str());
+                preset.c_str(), verifier.c_str(), scene_context.c_str());
   std::string line = buf;
   if (speed_reading)
     line += " | speed " + speed_mode + ": " + std::to_string(speed_limits_confirmed) + " limits confirmed";
@@ -44,6 +47,9 @@ nlohmann::json summary_json(const RunSummary& s, const std::optional<std::string
   nlohmann::json j = {{"input", s.input_description},
                       {"detector", s.detector},
                       {"verifier", s.verifier},
+                      {"verifier_calls", s.verifier_calls},
+                      {"scene_context", s.scene_context},
+                      {"scene_context_changes", s.scene_context_changes},
                       {"preset", s.preset},
                       {"frames", s.frames},
                       {"seconds_wall", s.seconds_wall},
@@ -204,6 +210,49 @@ Result<RunSummary> run_pipeline(const Config& requested, const RunOptions& optio
     cfg << config_to_yaml(config);
   }
 
+  // One ONNX Runtime environment for every model-backed stage that runs.
+  std::shared_ptr<InferenceRuntime> runtime;
+  std::optional<Error> runtime_error;
+  const auto shared_runtime = [&]() -> Result<std::shared_ptr<InferenceRuntime>> {
+    if (!runtime && !runtime_error) {
+      auto created = InferenceRuntime::create();
+      if (created)
+        runtime = std::move(*created);
+      else
+        runtime_error = created.error();
+    }
+    if (runtime_error) return tl::unexpected(*runtime_error);
+    return runtime;
+  };
+
+  // Scene verification and scene context need pixels: a replay without the video cannot run them.
+  std::optional<VerifierStage> verifier;
+  if (config.verifier.type != "none") {
+    if (!feed.source)
+      return fail("verifier.type " + config.verifier.type +
+                  " needs the video (--input) to verify frames when replaying perception");
+    auto rt = shared_runtime();
+    if (!rt) return tl::unexpected(rt.error());
+    auto v = make_verifier(config, *rt);
+    if (!v) return tl::unexpected(v.error());
+    if (*v) {
+      summary.verifier = (*v)->name();
+      verifier.emplace(std::move(*v), config.temporal.cue_groups, config.verifier.every_n_frames);
+    }
+  }
+  std::optional<SceneContextStage> scene_context;
+  if (config.scene_context.enabled) {
+    if (!feed.source)
+      return fail(
+          "scene_context.enabled needs the video (--input) to classify frames when replaying perception");
+    auto rt = shared_runtime();
+    if (!rt) return tl::unexpected(rt.error());
+    auto classifier = make_onnx_scene_classifier(*rt, config.scene_context);
+    if (!classifier) return tl::unexpected(classifier.error());
+    summary.scene_context = (*classifier)->name();
+    scene_context.emplace(std::move(*classifier), config.scene_context, config.temporal);
+  }
+
   // Speed reading needs pixels and the OCR models; without either the run goes on without it.
   std::optional<SpeedStage> speed;
   if (options.speed_mode == "off" || !config.speed.enabled) {
@@ -213,11 +262,10 @@ Result<RunSummary> run_pipeline(const Config& requested, const RunOptions& optio
   } else {
     const bool live = feed.source->info().live;
     const bool async = options.speed_mode == "async" || (options.speed_mode == "auto" && live);
-    auto runtime = InferenceRuntime::create();
+    auto rt = shared_runtime();
     Result<std::unique_ptr<SpeedReader>> reader =
-        runtime ? SpeedReader::create(*runtime, config.speed,
-                                      async ? SpeedReaderMode::kAsync : SpeedReaderMode::kSync)
-                : tl::unexpected(runtime.error());
+        rt ? SpeedReader::create(*rt, config.speed, async ? SpeedReaderMode::kAsync : SpeedReaderMode::kSync)
+           : tl::unexpected(rt.error());
     if (!reader) {
       summary.speed_warning = "OCR unavailable: " + reader.error().message;
     } else {
@@ -264,6 +312,33 @@ Result<RunSummary> run_pipeline(const Config& requested, const RunOptions& optio
     }
     if (!*item) break;
     auto& [perception, image] = **item;
+    // Scene context first: a context switch changes the gate and thresholds this frame already uses.
+    std::optional<nlohmann::json> context_event;
+    if (scene_context) {
+      auto c = scene_context->step(image, core);
+      if (!c) {
+        const Error e{"frame " + std::to_string(perception.frame) + ": " + c.error().message};
+        finish(e.message);
+        return tl::unexpected(e);
+      }
+      summary.scene_context_changes = scene_context->changes();
+      if (c->changed)
+        context_event = nlohmann::json{{"type", "scene_context"},
+                                       {"frame", perception.frame},
+                                       {"time_sec", perception.time_sec},
+                                       {"context", c->label},
+                                       {"probability", c->classification->probability}};
+    }
+    if (verifier) {
+      auto clip = verifier->step(image, perception.detections, core.fusion().clip_gate);
+      if (!clip) {
+        const Error e{"frame " + std::to_string(perception.frame) + ": " + clip.error().message};
+        finish(e.message);
+        return tl::unexpected(e);
+      }
+      perception.clip = *clip;  // also recorded in perception.jsonl, so a replay reproduces the run
+      summary.verifier_calls = verifier->calls();
+    }
     const TemporalOutput row = core.step(perception);
     if (last_time) summary.seconds_in_state[static_cast<int>(last_state)] += row.time_sec - *last_time;
     if (!first_time) first_time = row.time_sec;
@@ -279,6 +354,7 @@ Result<RunSummary> run_pipeline(const Config& requested, const RunOptions& optio
     }
 
     Status st = timeline->write(row, perception.detections.size(), speed_out.columns);
+    if (st && context_event) st = events->write(*context_event);
     if (st && row.transition) st = events->write_transition(row);
     if (st && row.transition && !image.empty()) st = write_thumbnail(out / "thumbnails", row, image);
     for (const auto& e : speed_out.events)

@@ -41,6 +41,11 @@ struct RunSummary {
   int speed_limits_confirmed = 0;   // regulatory limit changes to a value (not clears)
   std::int64_t speed_readings = 0;  // OCR readings produced
   std::int64_t speed_ocr_passes = 0;
+
+  // Scene verification and scene context. `verifier` above names the SceneVerifier ("none", "clip", ...).
+  std::int64_t verifier_calls = 0;     // frames the verifier actually ran on (gate and cadence)
+  std::string scene_context = "none";  // scene-context classifier ("none" or "onnx:<file>")
+  int scene_context_changes = 0;       // smoothed-label changes (each switched the temporal preset)
   double fps() const { return seconds_wall > 0 ? static_cast<double>(frames) / seconds_wall : 0.0; }
   std::string one_line() const;
 };
