@@ -36,7 +36,7 @@ cv::Mat frame_numbered(int n) {
 
 TEST(VerifierStage, EveryThirdFrameAboveTheGateReusingTheLastScore) {
   std::vector<int> calls;
-  VerifierStage stage(std::make_unique<CountingVerifier>(&calls), CueGroupsConfig{}, 3);
+  VerifierStage stage(std::make_unique<CountingVerifier>(&calls), CueScorer(CueGroupsConfig{}), 3);
   std::vector<std::optional<double>> c_clip;
   for (int f = 0; f < 8; ++f) {
     auto s = stage.step(frame_numbered(f), kAbove, 0.45);
@@ -54,7 +54,7 @@ TEST(VerifierStage, EveryThirdFrameAboveTheGateReusingTheLastScore) {
 
 TEST(VerifierStage, NeverCalledAtOrBelowTheGate) {
   std::vector<int> calls;
-  VerifierStage stage(std::make_unique<CountingVerifier>(&calls), CueGroupsConfig{}, 3);
+  VerifierStage stage(std::make_unique<CountingVerifier>(&calls), CueScorer(CueGroupsConfig{}), 3);
   // Gate 0.5. Frames 0-1 below, 2 exactly at the gate (c_yolo 0.5 is not > 0.5), 3 above, 4 below,
   // 5-7 above, 8 below.
   const std::vector<const std::vector<Detection>*> dets = {&kBelow, &kBelow, &kAtHalf, &kAbove, &kBelow,
@@ -76,7 +76,7 @@ TEST(VerifierStage, NeverCalledAtOrBelowTheGate) {
 
 TEST(VerifierStage, EveryFrameWithKOne) {
   std::vector<int> calls;
-  VerifierStage stage(std::make_unique<CountingVerifier>(&calls), CueGroupsConfig{}, 1);
+  VerifierStage stage(std::make_unique<CountingVerifier>(&calls), CueScorer(CueGroupsConfig{}), 1);
   for (int f = 0; f < 4; ++f) ASSERT_TRUE(stage.step(frame_numbered(f), kAbove, 0.45));
   EXPECT_EQ(calls, (std::vector<int>{0, 1, 2, 3}));
   // A lower gate (as a scene-context preset may set) lets weaker evidence through.

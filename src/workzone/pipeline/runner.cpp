@@ -237,7 +237,9 @@ Result<RunSummary> run_pipeline(const Config& requested, const RunOptions& optio
     if (!v) return tl::unexpected(v.error());
     if (*v) {
       summary.verifier = (*v)->name();
-      verifier.emplace(std::move(*v), config.temporal.cue_groups, config.verifier.every_n_frames);
+      // The core's c_yolo: same cue groups and cue scoring as TemporalCore(config.temporal) below.
+      verifier.emplace(std::move(*v), CueScorer(config.temporal.cue_groups, config.temporal.cue_scoring),
+                       config.verifier.every_n_frames);
     }
   }
   std::optional<SceneContextStage> scene_context;

@@ -5,9 +5,8 @@
 
 namespace workzone {
 
-VerifierStage::VerifierStage(std::unique_ptr<SceneVerifier> verifier, CueGroupsConfig cue_groups,
-                             int every_n_frames)
-    : verifier_(std::move(verifier)), scorer_(std::move(cue_groups)), every_(std::max(1, every_n_frames)) {}
+VerifierStage::VerifierStage(std::unique_ptr<SceneVerifier> verifier, CueScorer scorer, int every_n_frames)
+    : verifier_(std::move(verifier)), scorer_(std::move(scorer)), every_(std::max(1, every_n_frames)) {}
 
 Result<std::optional<double>> VerifierStage::step(const cv::Mat& frame_bgr,
                                                   const std::vector<Detection>& detections,

@@ -12,8 +12,9 @@ namespace workzone {
 
 class VerifierStage {
  public:
-  /// `cue_groups` must be the temporal core's, so that c_yolo here is the core's c_yolo.
-  VerifierStage(std::unique_ptr<SceneVerifier> verifier, CueGroupsConfig cue_groups, int every_n_frames);
+  /// `scorer` must score like the temporal core's (same cue groups and cue scoring; e.g. a copy of
+  /// TemporalCore::scorer()), so that c_yolo here is the core's c_yolo.
+  VerifierStage(std::unique_ptr<SceneVerifier> verifier, CueScorer scorer, int every_n_frames);
 
   /// c_clip for the next processed frame:
   /// - std::nullopt when c_yolo <= clip_gate (the fusion ignores c_clip there; the verifier is not called);
