@@ -84,16 +84,38 @@ TEST(VerifierStage, EveryFrameWithKOne) {
   EXPECT_EQ(calls.size(), 5U);
 }
 
-TEST(VerifierConfig, DefaultsAreOffAndRoundTrip) {
+TEST(VerifierConfig, AutoIsTheContextVerifierForTheCueDetectorOnlyAndRoundTrips) {
   auto c = parse_config("", "test.yaml");
   ASSERT_TRUE(c);
-  EXPECT_EQ(c->verifier.type, "none");
+  EXPECT_EQ(c->verifier.type, "auto");
   EXPECT_EQ(c->verifier.every_n_frames, 3);
   EXPECT_EQ(c->verifier.clip.score, kClipScoreSigmoidDiff);
   EXPECT_DOUBLE_EQ(c->verifier.clip.k, 3.0);
-  auto none = make_verifier(*c, nullptr);
-  ASSERT_TRUE(none);
-  EXPECT_EQ(*none, nullptr);
+  EXPECT_EQ(resolve_verifier(*c), "context");
+  auto context = make_verifier(*c, nullptr);
+  ASSERT_TRUE(context) << context.error().message;
+  ASSERT_NE(*context, nullptr);
+  EXPECT_EQ((*context)->name(), "context");
+  // A replayed trace may come from any detector: auto verifies nothing there, as preset auto keeps the
+  // paper's values.
+  EXPECT_EQ(resolve_verifier(*c, /*replaying_perception=*/true), "none");
+  auto replay = make_verifier(*c, nullptr, /*replaying_perception=*/true);
+  ASSERT_TRUE(replay);
+  EXPECT_EQ(*replay, nullptr);
+  auto onnx = parse_config("detector:\n  model: yolo.onnx\n", "test.yaml");
+  ASSERT_TRUE(onnx) << onnx.error().message;
+  EXPECT_EQ(resolve_verifier(*onnx), "none");
+  auto none = parse_config("verifier:\n  type: none\n", "test.yaml");
+  ASSERT_TRUE(none) << none.error().message;
+  auto made = make_verifier(*none, nullptr);
+  ASSERT_TRUE(made);
+  EXPECT_EQ(*made, nullptr);
+  auto tuned = parse_config("verifier:\n  type: context\n  context:\n    pixel_weight: 0.5\n", "test.yaml");
+  ASSERT_TRUE(tuned) << tuned.error().message;
+  EXPECT_DOUBLE_EQ(tuned->verifier.context.pixel_weight, 0.5);
+  auto tuned_again = parse_config(config_to_yaml(*tuned), "dump.yaml");
+  ASSERT_TRUE(tuned_again) << tuned_again.error().message;
+  EXPECT_DOUBLE_EQ(tuned_again->verifier.context.pixel_weight, 0.5);
 
   auto clip = parse_config(
       "verifier:\n  type: clip\n  every_n_frames: 5\n  clip:\n    image_encoder: enc.onnx\n"
@@ -117,7 +139,9 @@ TEST(VerifierConfig, LoadErrors) {
     return c ? std::string("(loaded)") : c.error().message;
   };
   std::string m = error("verifier:\n  type: vlm\n");
-  EXPECT_NE(m.find("verifier.type = 'vlm' is not one of: none, clip"), std::string::npos) << m;
+  EXPECT_NE(m.find("verifier.type = 'vlm' is not one of: auto, none, clip, context"), std::string::npos) << m;
+  m = error("verifier:\n  context:\n    pixel_weight: 2\n");
+  EXPECT_NE(m.find("verifier.context.pixel_weight = 2 is out of range"), std::string::npos) << m;
   m = error("verifier:\n  every_n_frames: 0\n");
   EXPECT_NE(m.find("verifier.every_n_frames = 0 is out of range"), std::string::npos) << m;
   m = error("verifier:\n  clip:\n    score: softmax\n");

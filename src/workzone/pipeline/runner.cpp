@@ -227,13 +227,18 @@ Result<RunSummary> run_pipeline(const Config& requested, const RunOptions& optio
 
   // Scene verification and scene context need pixels: a replay without the video cannot run them.
   std::optional<VerifierStage> verifier;
-  if (config.verifier.type != "none") {
+  const bool replaying = !options.replay_perception.empty();
+  if (const std::string type = resolve_verifier(config, replaying); type != kVerifierNone) {
     if (!feed.source)
-      return fail("verifier.type " + config.verifier.type +
+      return fail("verifier.type " + type +
                   " needs the video (--input) to verify frames when replaying perception");
-    auto rt = shared_runtime();
-    if (!rt) return tl::unexpected(rt.error());
-    auto v = make_verifier(config, *rt);
+    std::shared_ptr<InferenceRuntime> clip_runtime;  // only CLIP needs ONNX Runtime
+    if (type == kVerifierClip) {
+      auto rt = shared_runtime();
+      if (!rt) return tl::unexpected(rt.error());
+      clip_runtime = *rt;
+    }
+    auto v = make_verifier(config, clip_runtime, replaying);
     if (!v) return tl::unexpected(v.error());
     if (*v) {
       summary.verifier = (*v)->name();

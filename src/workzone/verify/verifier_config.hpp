@@ -2,6 +2,8 @@
 #include <string>
 #include <type_traits>
 
+#include "workzone/verify/context_verifier.hpp"
+
 namespace workzone {
 
 inline constexpr const char* kClipScoreCosine = "cosine";
@@ -26,15 +28,25 @@ struct ClipVerifierConfig {
   int threads = 1;  // ONNX Runtime intra-op threads for the encoder
 };
 
+inline constexpr const char* kVerifierAuto = "auto";
+inline constexpr const char* kVerifierNone = "none";
+inline constexpr const char* kVerifierClip = "clip";
+inline constexpr const char* kVerifierContext = "context";
+
 struct VerifierConfig {
-  // "none": no verification, c_clip stays empty and the fusion uses c_yolo alone (the default: no CLIP
-  // weights ship with workzone). "clip": ClipVerifier with the files below.
-  // A further type plugs in at make_verifier() in verify/verifier_factory.cpp and this list.
-  std::string type = "none";
+  // "none": no verification, c_clip stays empty and the fusion uses c_yolo alone.
+  // "clip": ClipVerifier with the files below (no CLIP weights ship with workzone).
+  // "context": the model-free ContextVerifier (verify/context_verifier.hpp), measured to help the cue
+  //   detector (development clips: frame accuracy 0.761 -> 0.793, the same INSIDE events).
+  // "auto" (default): "context" when the cue detector runs on video, "none" with an ONNX detector (its
+  //   verifier should be calibrated with it) and for replayed perception (a trace may come from anywhere,
+  //   as for `preset: auto`). The run summary names the verifier that ran.
+  std::string type = kVerifierAuto;
   // Verification runs only when c_yolo > fusion.clip_gate and at most every k-th processed frame; frames in
   // between reuse the last score. 3 is the reference Jetson app's cadence; 1 verifies every gated frame.
   int every_n_frames = 3;
   ClipVerifierConfig clip;
+  ContextVerifierConfig context;
 };
 
 template <typename V, typename C>
@@ -48,9 +60,10 @@ void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, Cl
 
 template <typename V, typename C>
 void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, VerifierConfig> {
-  v.choice("type", c.type, {"none", "clip"});
+  v.choice("type", c.type, {kVerifierAuto, kVerifierNone, kVerifierClip, kVerifierContext});
   v.integer("every_n_frames", c.every_n_frames, 1, 10000);
   v.section("clip", [&](auto& s) { visit_fields(s, c.clip); });
+  v.section("context", [&](auto& s) { visit_fields(s, c.context); });
 }
 
 }  // namespace workzone

@@ -1,21 +1,34 @@
 #include "workzone/verify/verifier_factory.hpp"
 
 #include "workzone/verify/clip_verifier.hpp"
+#include "workzone/verify/context_verifier.hpp"
 
 namespace workzone {
 
+std::string resolve_verifier(const Config& config, bool replaying_perception) {
+  if (config.verifier.type != kVerifierAuto) return config.verifier.type;
+  if (replaying_perception) return kVerifierNone;
+  // The same test as resolve_preset(): the cue detector runs for kind "cue" and for "auto" without a model.
+  const DetectorConfig& d = config.detector;
+  const bool cue_runs = d.kind == "cue" || (d.kind == "auto" && d.model.empty());
+  return cue_runs ? kVerifierContext : kVerifierNone;
+}
+
 Result<std::unique_ptr<SceneVerifier>> make_verifier(const Config& config,
-                                                     std::shared_ptr<InferenceRuntime> runtime) {
+                                                     std::shared_ptr<InferenceRuntime> runtime,
+                                                     bool replaying_perception) {
   const VerifierConfig& v = config.verifier;
-  if (v.type == "none") return std::unique_ptr<SceneVerifier>();
-  if (v.type == "clip") {
+  const std::string type = resolve_verifier(config, replaying_perception);
+  if (type == kVerifierNone) return std::unique_ptr<SceneVerifier>();
+  if (type == kVerifierContext)
+    return std::unique_ptr<SceneVerifier>(std::make_unique<ContextVerifier>(v.context));
+  if (type == kVerifierClip) {
     if (!runtime) return fail("verifier.type clip needs ONNX Runtime, which could not be started");
     auto clip = ClipVerifier::create(std::move(runtime), v.clip);
     if (!clip) return tl::unexpected(clip.error());
     return std::unique_ptr<SceneVerifier>(std::move(*clip));
   }
-  // Further verifier types (e.g. the model-free "context" verifier) return their implementation here.
-  return fail("verifier.type '" + v.type + "' is not implemented");
+  return fail("verifier.type '" + type + "' is not implemented");
 }
 
 }  // namespace workzone

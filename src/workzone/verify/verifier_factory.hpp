@@ -7,9 +7,15 @@
 
 namespace workzone {
 
-/// The verifier `verifier.type` asks for: nullptr for "none" (c_clip stays empty), a ClipVerifier for
-/// "clip" (needs `runtime`). New verifier types are added here and to the choice in verifier_config.hpp.
+/// What `verifier.type` resolves to: "none", "clip" or "context" ("auto" -> "context" when the cue
+/// detector runs and no perception is replayed, else "none").
+std::string resolve_verifier(const Config& config, bool replaying_perception = false);
+
+/// The verifier the resolved type asks for: nullptr for "none" (c_clip stays empty), a ClipVerifier for
+/// "clip" (needs `runtime`; `runtime` may be null for the others), a ContextVerifier for "context". New
+/// verifier types are added here and to the choice in verifier_config.hpp.
 Result<std::unique_ptr<SceneVerifier>> make_verifier(const Config& config,
-                                                     std::shared_ptr<InferenceRuntime> runtime);
+                                                     std::shared_ptr<InferenceRuntime> runtime,
+                                                     bool replaying_perception = false);
 
 }  // namespace workzone
