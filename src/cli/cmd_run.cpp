@@ -56,6 +56,12 @@ void add_run_command(CLI::App& app) {
                 "Write overlay.mp4 with boxes, state banner and confidence plot");
   cmd->add_option("--jobs,-j", args->jobs, "Videos processed at once when --input is a folder of videos")
       ->check(CLI::Range(1, 64));
+  cmd->add_option("--speed-mode", args->options.speed_mode,
+                  "Speed reading: auto (async for live sources, sync for files), async (OCR worker at "
+                  "speed.ocr_hz, never blocks the frame loop), sync (inline every speed.sync_every frames, "
+                  "reproducible) or off")
+      ->check(CLI::IsMember({"auto", "async", "sync", "off"}))
+      ->capture_default_str();
   cmd->add_flag("--quiet,-q", args->quiet, "No progress bar or summary line");
   cmd->add_option("--out,-o", args->options.out_dir, "Output directory")->required();
   cmd->callback([args] {

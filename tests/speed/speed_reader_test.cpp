@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "speed/ocr_models.hpp"
+#include "speed/render_clip.hpp"
 #include "workzone/speed/speed_eval.hpp"
 #include "workzone/speed/speed_reader.hpp"
 #include "workzone/speed/speed_stage.hpp"
@@ -40,49 +41,6 @@ TEST(SpeedCandidates, DarkLowerHalfMakesADigitalSign) {
   EXPECT_EQ(c[1].kind, SignKind::kDigitalSign);
   EXPECT_EQ(c[2].kind, SignKind::kMessageBoard);
   EXPECT_FLOAT_EQ(c[2].box.width, 50.0F) << "boxes are clipped to the frame";
-}
-
-/// Frames of one generated drive around one sign, with its clean detections.
-struct Clip {
-  synth::Scenario scenario;
-  nlohmann::json sign;
-  std::vector<cv::Mat> frames;
-  std::vector<FramePerception> perception;
-};
-
-Clip render_clip(const std::string& preset, std::uint32_t seed, const std::string& kind, int max_frames) {
-  Clip clip;
-  auto config = synth::scenario_preset(preset, seed);
-  EXPECT_TRUE(config.has_value());
-  clip.scenario = synth::build_scenario(*config);
-  const synth::Camera cam = synth::Camera::for_size(960, 540);
-  const auto truth = synth::speed_truth_json(clip.scenario, cam, 30.0);
-  for (const auto& s : truth["signs"])
-    if (s["kind"] == kind) {
-      clip.sign = s;
-      break;
-    }
-  EXPECT_FALSE(clip.sign.is_null()) << "no " << kind << " in " << preset;
-  if (clip.sign.is_null()) return clip;
-  synth::Renderer renderer(clip.scenario, cam, synth::RenderConfig{});
-  const synth::TraceGenerator trace(clip.scenario, cam, synth::TraceConfig{}, synth::NoiseConfig::none());
-  const std::int64_t last = clip.sign["last_frame"].get<std::int64_t>();
-  const std::int64_t first = std::max<std::int64_t>(0, last - max_frames + 1);
-  for (std::int64_t k = first; k <= last; ++k) {
-    cv::Mat img;
-    renderer.render(static_cast<double>(k) / 30.0, img);
-    clip.frames.push_back(img);
-    clip.perception.push_back(trace.frame(k, 30.0));
-  }
-  return clip;
-}
-
-std::unique_ptr<SpeedReader> make_reader(SpeedReaderMode mode, const SpeedConfig& config = {}) {
-  auto runtime = InferenceRuntime::create();
-  EXPECT_TRUE(runtime) << runtime.error().message;
-  auto reader = SpeedReader::create(*runtime, config, mode);
-  EXPECT_TRUE(reader) << reader.error().message;
-  return reader ? std::move(*reader) : nullptr;
 }
 
 TEST(SpeedReader, MissingModelsAreAnError) {

@@ -298,7 +298,22 @@ Result<RunSummary> run_pipeline(const Config& requested, const RunOptions& optio
     if (progress && (summary.frames % 16 == 0)) progress({summary.frames, total});
   }
   if (first_time && last_time) summary.seconds_media = *last_time - *first_time;
-  if (speed) summary.speed_ocr_passes = speed->reader().stats().passes;
+  if (speed) {
+    // Async: readings still in the OCR worker at the end of the input are applied to the last frame.
+    const SpeedStepOutput tail = speed->finish(last_state);
+    Status st;
+    for (const auto& e : tail.events)
+      if (st) st = events->write(e);
+    for (const auto& r : tail.readings) *speed_log << r.dump() << '\n';
+    speed_log->flush();
+    if (!st) {
+      finish(st.error().message);
+      return tl::unexpected(st.error());
+    }
+    summary.speed_limits_confirmed = speed->limits_confirmed();
+    summary.speed_readings = speed->readings();
+    summary.speed_ocr_passes = speed->reader().stats().passes;
+  }
   if (progress) progress({summary.frames, summary.frames});
   finish(std::nullopt);
   if (summary.frames == 0) return fail("no frames were processed from " + summary.input_description);

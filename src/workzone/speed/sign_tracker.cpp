@@ -40,7 +40,7 @@ const char* to_string(LimitSource source) {
 
 std::vector<SignDecision> SignTracker::update(std::int64_t frame,
                                               const std::vector<SignObservation>& observations,
-                                              std::vector<int>* ids) {
+                                              std::vector<int>* ids, bool new_frame) {
   std::vector<SignDecision> out;
   std::vector<int> assigned(observations.size(), -1);
   std::vector<bool> taken(tracks_.size(), false);
@@ -51,10 +51,12 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     std::size_t track;
   };
   std::vector<Pair> pairs;
+  std::vector<cv::Rect2f> expected;
+  for (const auto& t : tracks_) expected.push_back(predicted(t, frame));
   for (std::size_t o = 0; o < observations.size(); ++o) {
     for (std::size_t t = 0; t < tracks_.size(); ++t) {
-      const double i = iou(observations[o].box, tracks_[t].box);
-      const double d = centre_distance(observations[o].box, tracks_[t].box);
+      const double i = iou(observations[o].box, expected[t]);
+      const double d = centre_distance(observations[o].box, expected[t]);
       if (i >= config_.iou_gate)
         pairs.push_back({1.0 - i, o, t});
       else if (d <= config_.centre_gate)
@@ -77,9 +79,19 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
       assigned[o] = static_cast<int>(tracks_.size() - 1);
     }
     Track& t = tracks_[static_cast<std::size_t>(assigned[o])];
+    if (t.frames > 0 && frame > t.last_frame) {
+      const float dt = static_cast<float>(frame - t.last_frame);
+      const cv::Point2f was(t.box.x + t.box.width / 2, t.box.y + t.box.height / 2);
+      const cv::Point2f now(obs.box.x + obs.box.width / 2, obs.box.y + obs.box.height / 2);
+      const float g =
+          std::clamp(std::pow(obs.box.height / std::max(1.0F, t.box.height), 1.0F / dt), 0.9F, 1.15F);
+      const bool first = t.frames == 1;
+      t.velocity = first ? (now - was) / dt : 0.5F * t.velocity + 0.5F * (now - was) / dt;
+      t.growth = first ? g : 0.5F * t.growth + 0.5F * g;
+    }
     t.box = obs.box;
     t.last_frame = frame;
-    ++t.frames;
+    if (new_frame || t.frames == 0) ++t.frames;
     if (obs.reading) {
       const SpeedText& r = *obs.reading;
       t.limit_phrase |= r.limit_phrase;
@@ -94,6 +106,15 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
   }
   std::erase_if(tracks_, [&](const Track& t) { return frame - t.last_frame > config_.max_missed_frames; });
   return out;
+}
+
+cv::Rect2f SignTracker::predicted(const Track& t, std::int64_t frame) {
+  // Extrapolated for a few frames at most: beyond that the motion estimate is worth little.
+  const float dt = static_cast<float>(std::clamp<std::int64_t>(frame - t.last_frame, 0, 5));
+  const float g = std::pow(t.growth, dt);
+  const cv::Point2f c = cv::Point2f(t.box.x + t.box.width / 2, t.box.y + t.box.height / 2) + t.velocity * dt;
+  const float w = t.box.width * g, h = t.box.height * g;
+  return {c.x - w / 2, c.y - h / 2, w, h};
 }
 
 void SignTracker::decide(Track& t, std::int64_t frame, std::vector<SignDecision>& out) const {

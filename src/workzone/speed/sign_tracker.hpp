@@ -41,8 +41,9 @@ class SignTracker {
 
   /// Associates this frame's observations with tracks (greedy by IoU, then centre distance) and returns
   /// the decisions that became confirmed in this frame. `ids`, when given, receives each observation's track.
+  /// `new_frame` false adds late readings to a frame already counted (the frame counts stay).
   std::vector<SignDecision> update(std::int64_t frame, const std::vector<SignObservation>& observations,
-                                   std::vector<int>* ids = nullptr);
+                                   std::vector<int>* ids = nullptr, bool new_frame = true);
   std::size_t track_count() const { return tracks_.size(); }
   void clear() { tracks_.clear(); }
 
@@ -56,6 +57,10 @@ class SignTracker {
   struct Track {
     int id = 0;
     cv::Rect2f box;
+    // Image motion per frame (centre, and size as a factor): an approached sign drifts outwards and grows
+    // quickly, so association compares detections with where the sign should be now, not where it was.
+    cv::Point2f velocity{0.0F, 0.0F};
+    float growth = 1.0F;
     SignKind kind = SignKind::kStaticSign;
     int frames = 0;
     std::int64_t last_frame = 0;
@@ -65,6 +70,7 @@ class SignTracker {
     std::map<ReadingClass, int> decided;  // value already emitted per class
   };
   void decide(Track& t, std::int64_t frame, std::vector<SignDecision>& out) const;
+  static cv::Rect2f predicted(const Track& t, std::int64_t frame);
 
   SpeedConfirmConfig config_;
   std::vector<Track> tracks_;

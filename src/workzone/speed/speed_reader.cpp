@@ -319,7 +319,11 @@ void SpeedReader::run_job(Job& job, std::vector<SpeedReading>& out, SpeedReaderS
       spdlog::warn("speed: full-frame OCR failed on frame {}: {}", job.full_frame_index, r.error().message);
     } else {
       for (auto& sr : *r) {
-        if (sr.parsed.cls == ReadingClass::kNone && sr.parsed.cue == ZoneCue::kNone) continue;
+        // A lone SPEED LIMIT phase of a message board has no value yet, but it is what makes the board's
+        // value phase a limit, so it is kept.
+        if (sr.parsed.cls == ReadingClass::kNone && sr.parsed.cue == ZoneCue::kNone &&
+            !(sr.parsed.limit_phrase && !sr.parsed.overlay))
+          continue;
         SpeedReading reading;
         reading.frame = job.full_frame_index;
         reading.time_sec = job.full_frame_time;

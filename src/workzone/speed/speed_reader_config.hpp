@@ -14,13 +14,14 @@ struct SpeedConfig {
   // Live sources: the worker thread starts a candidate OCR pass at most this often. Each pass reads the
   // freshest candidates; 3 Hz gives a sign legible for 1.5 s about 4 readings (min_readings is 2).
   double ocr_hz = 3.0;
-  // Live sources: a full-frame text-detection pass this often, for signs no detector proposed. It costs
-  // ~100 ms at det_max_side 960, so it stays rare.
-  double full_frame_hz = 0.25;
+  // Live sources: a full-frame text-detection pass this often, for signs no detector proposed (what it
+  // finds becomes a tracked region, read at ocr_hz from then on). It costs ~85 ms at det_max_side 960
+  // (~8% of a core at 1 Hz). A sign is legible for 1-2 s at 65 mph, so a rarer pass misses most of them.
+  double full_frame_hz = 1.0;
   // Replay/offline runs are synchronous and deterministic: candidates are read on every k-th processed
   // frame (30 fps / 3 = 10 readings per second of media) and the full frame every full_frame_every-th.
   int sync_every = 3;
-  int full_frame_every = 150;  // 0 = never
+  int full_frame_every = 30;  // 0 = never; 30 = once per second of 30 fps media, like full_frame_hz
   // Candidates whose box is shorter than this (native pixels) are not read: below ~22 px the numeral of an
   // R2-1 is under 9 px tall and misreads (30 -> 50) arrive early enough to confirm a wrong value (measured
   // on generated drives at 16 px: one wrong limit in 8 signs).
@@ -29,6 +30,8 @@ struct SpeedConfig {
   // LED boards and digital signs: this many consecutive crops are aligned and max-pooled before OCR
   // (max measured best on banded sequences: 7/20 exact vs 0/20 for the median). 1 = no reconstruction.
   int led_frames = 4;
+  // Propose dark LED panels with lit dots as message boards when no detector did (led_panels.hpp).
+  bool led_panels = true;
   OcrConfig ocr;
   // Three agreeing readings rather than the tracker's two: at 10 readings/s a legible sign yields ~10, and
   // two early misreads alone must not confirm.
@@ -49,6 +52,7 @@ void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, Sp
   v.number("min_candidate_px", c.min_candidate_px, 0.0, 1000.0);
   v.integer("max_candidates", c.max_candidates, 1, 64);
   v.integer("led_frames", c.led_frames, 1, 16);
+  v.flag("led_panels", c.led_panels);
   v.section("ocr", [&](auto& s) { visit_fields(s, c.ocr); });
   v.section("confirm", [&](auto& s) { visit_fields(s, c.confirm); });
 }

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "workzone/speed/led_panels.hpp"
+
 namespace workzone {
 namespace {
 
@@ -37,10 +39,47 @@ SpeedColumns speed_columns(const SpeedLimitState& s) {
 }
 
 SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image, ZoneState zone) {
-  SpeedStepOutput out;
-  const std::vector<SpeedCandidate> candidates = speed_candidates(p.detections, image);
+  std::vector<SpeedCandidate> candidates = speed_candidates(p.detections, image);
+  const auto covered_by = [&](const cv::Rect2f& box) {
+    const cv::Point2f c(box.x + box.width / 2, box.y + box.height / 2);
+    for (const auto& d : candidates)
+      if (iou(d.box, box) > 0.2 || d.box.contains(c)) return true;
+    return false;
+  };
+  // LED boards no detector proposed (dark panels with lit dots) are read as message boards.
+  if (config_.led_panels) {
+    int added = 0;
+    for (const LedPanel& panel : led_panel_proposals(image))
+      if (added < 2 && !covered_by(panel.box))
+        candidates.push_back({panel.box, panel.digital ? SignKind::kDigitalSign : SignKind::kMessageBoard}),
+            ++added;
+  }
+  // Text regions found by the full-frame pass join the candidates wherever nothing else covers them.
+  regions_.update(image, p.frame);
+  for (const TextRegion* r : regions_.live(p.frame)) {
+    if (!covered_by(r->box)) candidates.push_back({r->box, r->kind});
+  }
   reader_->submit(p.frame, p.time_sec, image, candidates);
+  frame_ = p.frame;
+  time_sec_ = p.time_sec;
+  candidates_ = candidates;
+  return consume(candidates, reader_->poll(), zone, image);
+}
+
+SpeedStepOutput SpeedStage::finish(ZoneState zone) {
+  if (frame_ < 0) return {};
+  reader_->drain();
   std::vector<SpeedReading> readings = reader_->poll();
+  if (readings.empty()) return {};
+  return consume(candidates_, std::move(readings), zone, cv::Mat());
+}
+
+SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidates,
+                                    std::vector<SpeedReading> readings, ZoneState zone,
+                                    const cv::Mat& image) {
+  SpeedStepOutput out;
+  const FramePerception p{frame_, time_sec_, {}, std::nullopt};
+  const bool new_frame = !image.empty();
   readings_ += static_cast<std::int64_t>(readings.size());
 
   // Every candidate is observed every frame (the track's frame count is the 15-frame rule); a reading is
@@ -88,15 +127,38 @@ SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image,
     }
     if (best >= 0) {
       attach(static_cast<std::size_t>(best), r);
-    } else if (r.full_frame && (parsed.value_mph || parsed.cue != ZoneCue::kNone)) {
-      // Text no detector proposed: its own observation. It is seen only on full-frame passes, so it rarely
-      // reaches the 15-frame rule; its zone cues are still reported.
-      obs.push_back({r.box, SignKind::kUnknown, parsed, r.reading.confidence});
+    } else if (r.full_frame && !parsed.overlay &&
+               (parsed.cls != ReadingClass::kNone || parsed.limit_phrase || parsed.cue != ZoneCue::kNone)) {
+      // Text no detector proposed: from now on a tracked region, read at the candidate rate and observed
+      // every frame like a detection. An LED board is dark; anything else is read as a sign of unknown type
+      // (so a bare numeral never counts as an R2-1).
+      SignKind kind = r.reading.colour == SignColour::kDark ? SignKind::kMessageBoard : SignKind::kStaticSign;
+      cv::Rect2f text_box = r.box;
+      bool face_box = false;
+      if (kind == SignKind::kStaticSign && parsed.limit_phrase && !parsed.value_mph &&
+          (r.reading.colour == SignColour::kWhite || r.reading.colour == SignColour::kUnknown) && new_frame) {
+        // A white SPEED LIMIT legend without its value: the numerals (printed, or an LED panel) are below
+        // it, so the region covers the whole face, and the face's lower part tells an R2-1 from a digital
+        // sign like a detection's.
+        const float w = text_box.width, h = text_box.height;
+        const cv::Rect2f face(text_box.x - 0.15F * w, text_box.y - 0.25F * h, 1.3F * w, 2.7F * h);
+        const auto as_sign = speed_candidates({Detection{"Regulatory Sign", 1.0F, face}}, image);
+        if (!as_sign.empty()) {
+          kind = as_sign.front().kind;
+          text_box = as_sign.front().box;
+          face_box = true;
+        }
+      }
+      const auto box = new_frame ? regions_.add(image, p.frame, text_box, kind, !face_box) : std::nullopt;
+      if (box)
+        obs.push_back({*box, kind, parsed, r.reading.confidence});
+      else
+        obs.push_back({r.box, SignKind::kUnknown, parsed, r.reading.confidence});
     }
   }
 
   std::vector<int> ids;
-  const std::vector<SignDecision> decisions = tracker_.update(p.frame, obs, &ids);
+  const std::vector<SignDecision> decisions = tracker_.update(p.frame, obs, &ids, new_frame);
 
   for (std::size_t i = 0; i < obs.size() && i < ids.size(); ++i) {
     if (!obs[i].reading || obs[i].reading->cue == ZoneCue::kNone) continue;

@@ -17,6 +17,7 @@
 #include "workzone/speed/sign_tracker.hpp"
 #include "workzone/speed/speed_limit_state.hpp"
 #include "workzone/speed/speed_reader.hpp"
+#include "workzone/speed/text_regions.hpp"
 
 namespace workzone {
 
@@ -33,14 +34,28 @@ class SpeedStage {
 
   /// One processed frame. `zone` is the temporal core's state for this frame (a zone end clears limits).
   SpeedStepOutput step(const FramePerception& perception, const cv::Mat& native_frame, ZoneState zone);
+  /// End of a finite input: waits for the readings still in the async worker and applies them to the last
+  /// frame's candidates (no new frame is counted), so a sign read at the very end is not lost. Sync: only
+  /// what is already there.
+  SpeedStepOutput finish(ZoneState zone);
 
   int limits_confirmed() const { return limits_confirmed_; }
   std::int64_t readings() const { return readings_; }
   SpeedReader& reader() { return *reader_; }
 
  private:
+  // Readings -> observations -> decisions -> events; `image` is this frame's (empty: late readings of the
+  // last frame, from finish()).
+  SpeedStepOutput consume(const std::vector<SpeedCandidate>& candidates, std::vector<SpeedReading> readings,
+                          ZoneState zone, const cv::Mat& image);
+
   std::unique_ptr<SpeedReader> reader_;
   SpeedConfig config_;
+  TextRegionTracker regions_;
+  // The last frame seen by step(), for finish().
+  std::int64_t frame_ = -1;
+  double time_sec_ = 0.0;
+  std::vector<SpeedCandidate> candidates_;
   SignTracker tracker_;
   SpeedLimitTracker limits_;
   std::set<std::pair<int, int>> cues_emitted_;  // (track, cue) pairs already reported

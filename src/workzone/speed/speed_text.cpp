@@ -112,6 +112,7 @@ constexpr std::array kKeywords{
     Keyword{"REDUCESPEED", kReduceSpeed},
     Keyword{"LANESCLOSED", kLaneClosed},
     Keyword{"SPEEDLIMIT", kSpeedLimit},
+    Keyword{"SPEEDUMIT", kSpeedLimit},  // the L of a small LIMIT legend read as U, its I lost
     Keyword{"LANECLOSED", kLaneClosed},
     Keyword{"WHENWORKERS", kWorkersPresent},
     Keyword{"YOURSPEED", kYourSpeed},
@@ -458,7 +459,10 @@ SpeedText parse_speed_text(std::string_view text, const TextContext& context) {
     return out;
   };
 
-  if (context.overlay) return finish(ReadingClass::kNone, "camera overlay text");
+  if (context.overlay) {
+    out.overlay = true;
+    return finish(ReadingClass::kNone, "camera overlay text");
+  }
   if (scan.has(kMinimum)) return finish(ReadingClass::kNone, "minimum-speed sign");
   if (scan.has(kTrucks) || scan.has(kNight))
     return finish(ReadingClass::kNone, "limit for trucks or night only");

@@ -39,6 +39,7 @@ struct SpeedText {
   bool advisory_phrase = false;      // SLOW, REDUCE SPEED, ...
   bool work_zone = false;            // WORK ZONE plaque text
   bool fines = false;                // FINES DOUBLE / HIGHER
+  bool overlay = false;              // read as a camera overlay (TextContext::overlay): never a sign
   std::vector<int> rejected_values;  // numbers in a speed slot that are not 5..85 in steps of 5
   std::string normalized;            // upper-case tokens after contextual confusion repair
   std::string reason;                // why this class (one phrase, for events and debugging)

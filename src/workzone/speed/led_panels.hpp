@@ -1,0 +1,35 @@
+#pragma once
+// Proposals for LED message boards no detector reported: a PCMS face is a dark, nearly unsaturated
+// rectangle lit by a few bright dots. Found on a half-resolution frame (about a millisecond), they join the
+// detector's candidates as message boards, so a board is read from the frames where it is still small and
+// both of its phases are seen. Being a message board, a proposal yields a limit only through the board vote,
+// which needs a SPEED LIMIT phase read on the same board: the law-aware rules are unchanged.
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace workzone {
+
+struct LedPanelConfig {
+  int dark_level = 60;           // grey level below which a pixel is the unlit panel
+  int lit_level = 110;           // grey level above which a pixel is a lit LED
+  double min_height_px = 14.0;   // native pixels; smaller panels are far from legible
+  double max_height_frac = 0.4;  // of the frame height
+  double min_aspect = 0.8;       // width / height: a board face ~2, a digital sign panel 1-1.6 with its frame
+  double max_aspect = 4.0;
+  double min_fill = 0.8;  // dark or lit pixels / box (the panel with its text)
+  double min_dark = 0.3;  // dark pixels / box: mostly unlit
+  double min_lit = 0.01;  // lit pixels / box: an unlit dark rectangle (window, tyre) is no board
+  double max_lit = 0.6;
+};
+
+struct LedPanel {
+  cv::Rect2f box;        // native-frame pixels
+  bool digital = false;  // a white face with a legend above the panel: a digital speed-limit sign, and
+                         // `box` covers the whole sign (legend and panel)
+};
+
+/// Dark panels with lit dots, largest first.
+std::vector<LedPanel> led_panel_proposals(const cv::Mat& bgr, const LedPanelConfig& config = {});
+
+}  // namespace workzone

@@ -1,0 +1,61 @@
+#pragma once
+// Text that no detector proposed, found by the low-rate full-frame pass, kept as a region of its own: the
+// region follows the sign from frame to frame (normalised cross-correlation of the region's last
+// appearance in a window around it, at a few scales, since an approached sign grows), so it becomes a
+// candidate like a detection: read at the normal OCR rate and observed every frame by the SignTracker,
+// which is what lets such a sign pass the 15-frame rule. A region is dropped when the match fails a few
+// frames in a row, when it leaves the frame or when it grows past the size of a readable sign.
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "workzone/speed/speed_text.hpp"
+
+namespace workzone {
+
+struct TextRegion {
+  int id = 0;
+  cv::Rect2f box;  // native-frame pixels: the text group grown to about the sign face
+  SignKind kind = SignKind::kStaticSign;
+  std::int64_t created = 0;
+  std::int64_t last_frame = 0;  // last frame the region was found
+  int misses = 0;               // consecutive frames without a match
+  cv::Mat appearance;           // grey pixels of `box` when last found
+};
+
+struct TextRegionConfig {
+  int max_regions = 4;
+  double min_match = 0.55;  // TM_CCOEFF_NORMED of the best match; below it the frame is a miss
+  int max_misses = 4;
+  int max_age_frames = 300;       // a sign passes in a few seconds; older regions have drifted
+  double max_height_frac = 0.45;  // of the frame height
+  double grow = 0.35;             // text group -> region margin, as a fraction of the group's height
+};
+
+class TextRegionTracker {
+ public:
+  explicit TextRegionTracker(TextRegionConfig config = {}) : config_(config) {}
+
+  /// Follows every region into this frame (call once per frame, before the regions are used).
+  void update(const cv::Mat& bgr, std::int64_t frame);
+  /// A new region around a text group `text_box` of this frame (grown by `grow`; `grow` false: the box is
+  /// already the sign face); returns its box, or nothing when the region would be degenerate or an existing
+  /// region already covers it.
+  std::optional<cv::Rect2f> add(const cv::Mat& bgr, std::int64_t frame, const cv::Rect2f& text_box,
+                                SignKind kind, bool grow = true);
+  const std::vector<TextRegion>& regions() const { return regions_; }
+  /// Regions found in this frame (not coasting on a miss).
+  std::vector<const TextRegion*> live(std::int64_t frame) const;
+
+ private:
+  TextRegionConfig config_;
+  std::vector<TextRegion> regions_;
+  cv::Mat grey_;
+  std::int64_t grey_frame_ = -1;
+  int next_id_ = 1;
+  const cv::Mat& grey(const cv::Mat& bgr, std::int64_t frame);
+};
+
+}  // namespace workzone

@@ -1,0 +1,124 @@
+// End to end on short generated drives: rendered frames and their detections through SpeedStage, scored
+// against the drive's speed_truth.json entry (the same JSON `workzone synth` writes) by evaluate_speed.
+// One test per path of the law-aware output: a digital LED sign, a two-phase message board (with and
+// without a detector proposing it), an advisory plaque, and the async worker's drain at the end of input.
+#include <algorithm>
+
+#include <gtest/gtest.h>
+
+#include "speed/ocr_models.hpp"
+#include "speed/render_clip.hpp"
+#include "workzone/speed/speed_eval.hpp"
+#include "workzone/speed/speed_stage.hpp"
+
+namespace workzone {
+namespace {
+
+struct StageRun {
+  std::vector<nlohmann::json> events;
+  SpeedColumns last;
+  std::vector<SpeedColumns> columns;
+};
+
+StageRun run_stage(const Clip& clip, SpeedReaderMode mode, const SpeedConfig& config = {},
+                   bool detections = true) {
+  StageRun run;
+  auto reader = make_reader(mode, config);
+  if (!reader) return run;
+  SpeedStage stage(std::move(reader), config);
+  for (std::size_t i = 0; i < clip.frames.size(); ++i) {
+    FramePerception p = clip.perception[i];
+    if (!detections) p.detections.clear();
+    auto out = stage.step(p, clip.frames[i], ZoneState::kInside);
+    for (auto& e : out.events) run.events.push_back(e);
+    run.columns.push_back(out.columns);
+    run.last = out.columns;
+  }
+  auto tail = stage.finish(ZoneState::kInside);
+  for (auto& e : tail.events) run.events.push_back(e);
+  if (!tail.events.empty()) run.last = tail.columns;
+  return run;
+}
+
+nlohmann::json score(const Clip& clip, const StageRun& run) {
+  const nlohmann::json truth = {{"fps", 30.0}, {"signs", nlohmann::json::array({clip.sign})}};
+  auto result = evaluate_speed(truth, run.events);
+  EXPECT_TRUE(result) << result.error().message;
+  return result ? *result : nlohmann::json{};
+}
+
+TEST(SpeedEndToEnd, DigitalSignConfirmsItsValue) {
+  REQUIRE_MODELS();
+  const Clip clip = render_clip("speed-digital", 4, "digital_sign", 60);
+  ASSERT_FALSE(clip.frames.empty());
+  const StageRun run = run_stage(clip, SpeedReaderMode::kSync);
+  const int value = clip.sign["value_mph"].get<int>();
+  ASSERT_TRUE(run.last.speed_limit_mph.has_value());
+  EXPECT_EQ(*run.last.speed_limit_mph, value);
+  EXPECT_EQ(run.last.speed_source, "digital_sign");
+  const auto m = score(clip, run);
+  EXPECT_EQ(m["read"], 1);
+  EXPECT_EQ(m["wrong_value"], 0);
+}
+
+void expect_board_read(const Clip& clip, const StageRun& run) {
+  const int value = clip.sign["value_mph"].get<int>();
+  ASSERT_TRUE(run.last.speed_limit_mph.has_value())
+      << "board " << clip.sign["text"] << " / " << clip.sign["text_b"];
+  EXPECT_EQ(*run.last.speed_limit_mph, value);
+  EXPECT_EQ(run.last.speed_source, "message_board");
+  const auto m = score(clip, run);
+  EXPECT_EQ(m["read"], 1);
+  EXPECT_EQ(m["wrong_value"], 0);
+}
+
+TEST(SpeedEndToEnd, MessageBoardConfirmsFromItsTwoPhases) {
+  REQUIRE_MODELS();
+  const Clip clip = render_clip("speed-board", 4, "message_board", 100);
+  ASSERT_FALSE(clip.frames.empty());
+  expect_board_read(clip, run_stage(clip, SpeedReaderMode::kSync));
+}
+
+TEST(SpeedEndToEnd, MessageBoardNoDetectorProposedIsFoundByTheFullFramePass) {
+  REQUIRE_MODELS();
+  const Clip clip = render_clip("speed-board", 4, "message_board", 100);
+  ASSERT_FALSE(clip.frames.empty());
+  expect_board_read(clip, run_stage(clip, SpeedReaderMode::kSync, SpeedConfig{}, /*detections=*/false));
+}
+
+TEST(SpeedEndToEnd, AdvisoryPlaqueIsAdvisoryNeverALimit) {
+  REQUIRE_MODELS();
+  const Clip clip = render_clip("speed-static", 4, "advisory_plaque", 60);
+  ASSERT_FALSE(clip.frames.empty());
+  const int value = clip.sign["value_mph"].get<int>();
+  ASSERT_FALSE(clip.sign["regulatory"].get<bool>());
+  const StageRun run = run_stage(clip, SpeedReaderMode::kSync);
+  ASSERT_TRUE(run.last.advisory_mph.has_value());
+  EXPECT_EQ(*run.last.advisory_mph, value);
+  for (const auto& c : run.columns)
+    if (c.speed_limit_mph) EXPECT_NE(*c.speed_limit_mph, value) << "the plaque's value became a limit";
+  EXPECT_EQ(score(clip, run)["advisory_as_limit"], 0);
+}
+
+TEST(SpeedEndToEnd, AsyncReadingsStillInTheWorkerAreDrainedAtTheEnd) {
+  REQUIRE_MODELS();
+  const Clip clip = render_clip("speed-static", 5, "r2_1", 45);
+  ASSERT_FALSE(clip.frames.empty());
+  SpeedConfig config;
+  config.ocr_hz = 60.0;
+  auto reader = make_reader(SpeedReaderMode::kAsync, config);
+  ASSERT_TRUE(reader);
+  SpeedStage stage(std::move(reader), config);
+  std::int64_t before = 0;
+  for (std::size_t i = 0; i < clip.frames.size(); ++i)
+    stage.step(clip.perception[i], clip.frames[i], ZoneState::kInside);
+  before = stage.readings();
+  // The last frame's job is still in the mailbox or being read when the input ends.
+  const auto tail = stage.finish(ZoneState::kInside);
+  EXPECT_GT(stage.readings(), before) << "finish() hands over what the worker still had";
+  EXPECT_EQ(stage.reader().stats().passes > 0, true);
+  (void)tail;
+}
+
+}  // namespace
+}  // namespace workzone
