@@ -95,6 +95,7 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     if (obs.reading) {
       const SpeedText& r = *obs.reading;
       t.limit_phrase |= r.limit_phrase;
+      if (r.limit_phrase) t.phrase_weight += obs.confidence;
       t.advisory_phrase |= r.advisory_phrase;
       if (r.value_mph) t.votes.push_back({*r.value_mph, r.cls, r.condition, std::max(0.05F, obs.confidence)});
     }
@@ -147,9 +148,18 @@ void SignTracker::decide(Track& t, std::int64_t frame, std::vector<SignDecision>
   bool accept = false;
   std::string reason;
   if (board) {
-    accept = total >= config_.board_min_weight && share >= config_.board_min_dominance;
-    reason = "message-board vote weight " + std::to_string(total).substr(0, 4) + ", share " +
-             std::to_string(share).substr(0, 4);
+    // The SPEED LIMIT phase is evidence for the board's message too: on a short pass the value phase may
+    // be legible only once or twice while the legend phase is read many times. Its support is capped and
+    // the value itself still needs one clean reading and the dominance.
+    const bool regulatory = best->first.first == ReadingClass::kRegulatory;
+    const double phrase = regulatory
+                              ? std::min(config_.board_phrase_max,
+                                         config_.board_phrase_weight * static_cast<double>(t.phrase_weight))
+                              : 0.0;
+    accept = total + phrase >= config_.board_min_weight && share >= config_.board_min_dominance &&
+             best->second >= config_.board_min_value_weight;
+    reason = "message-board vote weight " + std::to_string(total).substr(0, 4) + " + SPEED LIMIT phase " +
+             std::to_string(phrase).substr(0, 4) + ", share " + std::to_string(share).substr(0, 4);
   } else {
     accept = t.frames >= config_.min_track_frames &&
              static_cast<int>(std::lround(best->second)) >= config_.min_readings &&

@@ -65,7 +65,8 @@ class SignTracker {
     int frames = 0;
     std::int64_t last_frame = 0;
     std::vector<Vote> votes;
-    bool limit_phrase = false;  // a board phase said SPEED LIMIT
+    bool limit_phrase = false;   // a board phase said SPEED LIMIT
+    float phrase_weight = 0.0F;  // summed confidence of the readings that said SPEED LIMIT
     bool advisory_phrase = false;
     std::map<ReadingClass, int> decided;  // value already emitted per class
   };

@@ -13,6 +13,12 @@ struct SpeedConfirmConfig {
   // Message boards: confidence-weighted vote over frames and phases (reference: 1.2 and 0.55).
   double board_min_weight = 1.2;
   double board_min_dominance = 0.55;
+  // SPEED LIMIT phase readings of the same board add board_phrase_weight x their confidence to the vote's
+  // weight, at most board_phrase_max; the winning value still needs board_min_value_weight of its own (one
+  // clean reading). 0 restores the reference vote.
+  double board_phrase_weight = 0.25;
+  double board_phrase_max = 0.4;
+  double board_min_value_weight = 0.9;
   // Association: a detection continues a track when IoU >= this, or its centre lies within
   // centre_gate x the track's size (signs grow quickly as the car approaches).
   double iou_gate = 0.3;
@@ -27,6 +33,9 @@ void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, Sp
   v.integer("min_readings", c.min_readings, 1, 100);
   v.number("board_min_weight", c.board_min_weight, 0.0, 100.0);
   v.number("board_min_dominance", c.board_min_dominance, 0.5, 1.0);
+  v.number("board_phrase_weight", c.board_phrase_weight, 0.0, 10.0);
+  v.number("board_phrase_max", c.board_phrase_max, 0.0, 10.0);
+  v.number("board_min_value_weight", c.board_min_value_weight, 0.0, 100.0);
   v.number("iou_gate", c.iou_gate, 0.0, 1.0);
   v.number("centre_gate", c.centre_gate, 0.0, 10.0);
   v.integer("max_missed_frames", c.max_missed_frames, 1, 10000);
