@@ -3,6 +3,8 @@
 // One test per path of the law-aware output: a digital LED sign, a two-phase message board (with and
 // without a detector proposing it), an advisory plaque, and the async worker's drain at the end of input.
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 
 #include <gtest/gtest.h>
 
@@ -31,6 +33,8 @@ StageRun run_stage(const Clip& clip, SpeedReaderMode mode, const SpeedConfig& co
     if (!detections) p.detections.clear();
     auto out = stage.step(p, clip.frames[i], ZoneState::kInside);
     for (auto& e : out.events) run.events.push_back(e);
+    if (std::getenv("SPEED_TEST_DEBUG"))
+      for (auto& r : out.readings) std::fprintf(stderr, "%s\n", r.dump().c_str());
     run.columns.push_back(out.columns);
     run.last = out.columns;
   }
@@ -96,7 +100,9 @@ TEST(SpeedEndToEnd, AdvisoryPlaqueIsAdvisoryNeverALimit) {
   ASSERT_TRUE(run.last.advisory_mph.has_value());
   EXPECT_EQ(*run.last.advisory_mph, value);
   for (const auto& c : run.columns)
-    if (c.speed_limit_mph) EXPECT_NE(*c.speed_limit_mph, value) << "the plaque's value became a limit";
+    if (c.speed_limit_mph) {
+      EXPECT_NE(*c.speed_limit_mph, value) << "the plaque's value became a limit";
+    }
   EXPECT_EQ(score(clip, run)["advisory_as_limit"], 0);
 }
 

@@ -79,6 +79,9 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
       assigned[o] = static_cast<int>(tracks_.size() - 1);
     }
     Track& t = tracks_[static_cast<std::size_t>(assigned[o])];
+    // The dark-panel test that tells a digital sign from an R2-1 flickers with the LEDs while the sign is
+    // small: once a sign shows its LED panel, it is a digital sign for good.
+    if (t.kind == SignKind::kR2_1 && obs.kind == SignKind::kDigitalSign) t.kind = SignKind::kDigitalSign;
     if (t.frames > 0 && frame > t.last_frame) {
       const float dt = static_cast<float>(frame - t.last_frame);
       const cv::Point2f was(t.box.x + t.box.width / 2, t.box.y + t.box.height / 2);
@@ -97,7 +100,9 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
       t.limit_phrase |= r.limit_phrase;
       if (r.limit_phrase) t.phrase_weight += obs.confidence;
       t.advisory_phrase |= r.advisory_phrase;
-      if (r.value_mph) t.votes.push_back({*r.value_mph, r.cls, r.condition, std::max(0.05F, obs.confidence)});
+      if (r.value_mph)
+        t.votes.push_back(
+            {*r.value_mph, r.cls, r.condition, std::max(0.05F, obs.confidence), r.limit_phrase});
     }
     decide(t, frame, out);
   }
@@ -123,7 +128,11 @@ void SignTracker::decide(Track& t, std::int64_t frame, std::vector<SignDecision>
   // A bare value on a board or digital sign means a limit only if the same sign showed SPEED LIMIT (another
   // phase, or the static legend of a digital sign) and never an advisory phrase.
   auto effective = [&](const Vote& v) {
-    if (v.cls != ReadingClass::kValueOnly) return v.cls;
+    // A bare numeral counted as an R2-1's limit while the sign looked like one; on a digital sign it is
+    // only a value, which the sign's SPEED LIMIT legend has to make a limit.
+    const bool bare_numeral = v.cls == ReadingClass::kRegulatory && !v.limit_phrase;
+    if (v.cls != ReadingClass::kValueOnly && !(bare_numeral && t.kind == SignKind::kDigitalSign))
+      return v.cls;
     if (t.kind != SignKind::kMessageBoard && t.kind != SignKind::kDigitalSign) return ReadingClass::kNone;
     if (t.advisory_phrase) return ReadingClass::kAdvisory;
     return t.limit_phrase ? ReadingClass::kRegulatory : ReadingClass::kNone;

@@ -53,6 +53,7 @@ class SignTracker {
     ReadingClass cls = ReadingClass::kNone;
     std::string condition;
     float weight = 0.0F;
+    bool limit_phrase = false;  // the reading itself said SPEED LIMIT (not a bare numeral)
   };
   struct Track {
     int id = 0;
