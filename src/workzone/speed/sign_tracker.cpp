@@ -82,6 +82,13 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     // The dark-panel test that tells a digital sign from an R2-1 flickers with the LEDs while the sign is
     // small: once a sign shows its LED panel, it is a digital sign for good.
     if (t.kind == SignKind::kR2_1 && obs.kind == SignKind::kDigitalSign) t.kind = SignKind::kDigitalSign;
+    // An LED face proposed now as a digital sign, now as a board takes the kind it was seen as most often.
+    t.digital_frames += obs.kind == SignKind::kDigitalSign;
+    t.board_frames += obs.kind == SignKind::kMessageBoard;
+    if (t.kind == SignKind::kDigitalSign && t.board_frames > t.digital_frames)
+      t.kind = SignKind::kMessageBoard;
+    if (t.kind == SignKind::kMessageBoard && t.digital_frames > t.board_frames)
+      t.kind = SignKind::kDigitalSign;
     if (t.frames > 0 && frame > t.last_frame) {
       const float dt = static_cast<float>(frame - t.last_frame);
       const cv::Point2f was(t.box.x + t.box.width / 2, t.box.y + t.box.height / 2);

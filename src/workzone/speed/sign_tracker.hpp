@@ -68,6 +68,8 @@ class SignTracker {
     std::vector<Vote> votes;
     bool limit_phrase = false;   // a board phase said SPEED LIMIT
     float phrase_weight = 0.0F;  // summed confidence of the readings that said SPEED LIMIT
+    int digital_frames = 0;      // observations as a digital sign / as a message board
+    int board_frames = 0;
     bool advisory_phrase = false;
     std::map<ReadingClass, int> decided;  // value already emitted per class
   };
