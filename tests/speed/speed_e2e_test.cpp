@@ -1,10 +1,9 @@
 // End to end on short generated drives: rendered frames and their detections through SpeedStage, scored
 // against the drive's speed_truth.json entry (the same JSON `workzone synth` writes) by evaluate_speed.
-// One test per path of the law-aware output: a digital LED sign, a two-phase message board (with and
-// without a detector proposing it), an advisory plaque, and the async worker's drain at the end of input.
+// One test per path of the law-aware output: a digital LED sign, a two-phase message board, text found
+// only by the full-frame pass (tracked and read from then on), an advisory plaque, and the async worker's
+// drain at the end of input.
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 
 #include <gtest/gtest.h>
 
@@ -18,6 +17,7 @@ namespace {
 
 struct StageRun {
   std::vector<nlohmann::json> events;
+  std::vector<nlohmann::json> readings;
   SpeedColumns last;
   std::vector<SpeedColumns> columns;
 };
@@ -33,8 +33,7 @@ StageRun run_stage(const Clip& clip, SpeedReaderMode mode, const SpeedConfig& co
     if (!detections) p.detections.clear();
     auto out = stage.step(p, clip.frames[i], ZoneState::kInside);
     for (auto& e : out.events) run.events.push_back(e);
-    if (std::getenv("SPEED_TEST_DEBUG"))
-      for (auto& r : out.readings) std::fprintf(stderr, "%s\n", r.dump().c_str());
+    for (auto& r : out.readings) run.readings.push_back(r);
     run.columns.push_back(out.columns);
     run.last = out.columns;
   }
@@ -83,11 +82,29 @@ TEST(SpeedEndToEnd, MessageBoardConfirmsFromItsTwoPhases) {
   expect_board_read(clip, run_stage(clip, SpeedReaderMode::kSync));
 }
 
-TEST(SpeedEndToEnd, MessageBoardNoDetectorProposedIsFoundByTheFullFramePass) {
+TEST(SpeedEndToEnd, TextOnlyTheFullFramePassFoundIsTrackedAndReadAtTheCandidateRate) {
   REQUIRE_MODELS();
+  // No detections and no LED-panel proposals: the board is found by the full-frame pass alone (once a
+  // second), late in its pass, when it shows SPEED LIMIT. From then on its region is a candidate.
   const Clip clip = render_clip("speed-board", 4, "message_board", 100);
   ASSERT_FALSE(clip.frames.empty());
-  expect_board_read(clip, run_stage(clip, SpeedReaderMode::kSync, SpeedConfig{}, /*detections=*/false));
+  SpeedConfig config;
+  config.led_panels = false;
+  const StageRun run = run_stage(clip, SpeedReaderMode::kSync, config, /*detections=*/false);
+  std::int64_t found = -1;
+  int region_reads = 0;
+  for (const auto& r : run.readings) {
+    if (r["full_frame"].get<bool>() && r["text"].get<std::string>().find("LIMIT") != std::string::npos &&
+        found < 0)
+      found = r["frame"].get<std::int64_t>();
+    if (found >= 0 && !r["full_frame"].get<bool>() && r["kind"] == "message_board" &&
+        r["frame"].get<std::int64_t>() > found)
+      ++region_reads;
+  }
+  ASSERT_GE(found, 0) << "the full-frame pass found the board";
+  EXPECT_GE(region_reads, 2) << "its region is read on the following candidate passes";
+  // Only the SPEED LIMIT phase was seen: no value, so no limit (a limit needs both on one board).
+  EXPECT_FALSE(run.last.speed_limit_mph.has_value());
 }
 
 TEST(SpeedEndToEnd, AdvisoryPlaqueIsAdvisoryNeverALimit) {
