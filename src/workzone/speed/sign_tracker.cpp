@@ -40,7 +40,7 @@ const char* to_string(LimitSource source) {
 
 std::vector<SignDecision> SignTracker::update(std::int64_t frame,
                                               const std::vector<SignObservation>& observations,
-                                              std::vector<int>* ids) {
+                                              std::vector<int>* ids, bool new_frame) {
   std::vector<SignDecision> out;
   std::vector<int> assigned(observations.size(), -1);
   std::vector<bool> taken(tracks_.size(), false);
@@ -51,10 +51,12 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     std::size_t track;
   };
   std::vector<Pair> pairs;
+  std::vector<cv::Rect2f> expected;
+  for (const auto& t : tracks_) expected.push_back(predicted(t, frame));
   for (std::size_t o = 0; o < observations.size(); ++o) {
     for (std::size_t t = 0; t < tracks_.size(); ++t) {
-      const double i = iou(observations[o].box, tracks_[t].box);
-      const double d = centre_distance(observations[o].box, tracks_[t].box);
+      const double i = iou(observations[o].box, expected[t]);
+      const double d = centre_distance(observations[o].box, expected[t]);
       if (i >= config_.iou_gate)
         pairs.push_back({1.0 - i, o, t});
       else if (d <= config_.centre_gate)
@@ -77,14 +79,37 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
       assigned[o] = static_cast<int>(tracks_.size() - 1);
     }
     Track& t = tracks_[static_cast<std::size_t>(assigned[o])];
+    // The dark-panel test that tells a digital sign from an R2-1 flickers with the LEDs while the sign is
+    // small: once a sign shows its LED panel, it is a digital sign for good.
+    if (t.kind == SignKind::kR2_1 && obs.kind == SignKind::kDigitalSign) t.kind = SignKind::kDigitalSign;
+    // An LED face proposed now as a digital sign, now as a board takes the kind it was seen as most often.
+    t.digital_frames += obs.kind == SignKind::kDigitalSign;
+    t.board_frames += obs.kind == SignKind::kMessageBoard;
+    if (t.kind == SignKind::kDigitalSign && t.board_frames > t.digital_frames)
+      t.kind = SignKind::kMessageBoard;
+    if (t.kind == SignKind::kMessageBoard && t.digital_frames > t.board_frames)
+      t.kind = SignKind::kDigitalSign;
+    if (t.frames > 0 && frame > t.last_frame) {
+      const float dt = static_cast<float>(frame - t.last_frame);
+      const cv::Point2f was(t.box.x + t.box.width / 2, t.box.y + t.box.height / 2);
+      const cv::Point2f now(obs.box.x + obs.box.width / 2, obs.box.y + obs.box.height / 2);
+      const float g =
+          std::clamp(std::pow(obs.box.height / std::max(1.0F, t.box.height), 1.0F / dt), 0.9F, 1.15F);
+      const bool first = t.frames == 1;
+      t.velocity = first ? (now - was) / dt : 0.5F * t.velocity + 0.5F * (now - was) / dt;
+      t.growth = first ? g : 0.5F * t.growth + 0.5F * g;
+    }
     t.box = obs.box;
     t.last_frame = frame;
-    ++t.frames;
+    if (new_frame || t.frames == 0) ++t.frames;
     if (obs.reading) {
       const SpeedText& r = *obs.reading;
       t.limit_phrase |= r.limit_phrase;
+      if (r.limit_phrase) t.phrase_weight += obs.confidence;
       t.advisory_phrase |= r.advisory_phrase;
-      if (r.value_mph) t.votes.push_back({*r.value_mph, r.cls, r.condition, std::max(0.05F, obs.confidence)});
+      if (r.value_mph)
+        t.votes.push_back(
+            {*r.value_mph, r.cls, r.condition, std::max(0.05F, obs.confidence), r.limit_phrase});
     }
     decide(t, frame, out);
   }
@@ -96,12 +121,25 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
   return out;
 }
 
+cv::Rect2f SignTracker::predicted(const Track& t, std::int64_t frame) {
+  // Extrapolated for a few frames at most: beyond that the motion estimate is worth little.
+  const float dt = static_cast<float>(std::clamp<std::int64_t>(frame - t.last_frame, 0, 5));
+  const float g = std::pow(t.growth, dt);
+  const cv::Point2f c = cv::Point2f(t.box.x + t.box.width / 2, t.box.y + t.box.height / 2) + t.velocity * dt;
+  const float w = t.box.width * g, h = t.box.height * g;
+  return {c.x - w / 2, c.y - h / 2, w, h};
+}
+
 void SignTracker::decide(Track& t, std::int64_t frame, std::vector<SignDecision>& out) const {
   const bool board = t.kind == SignKind::kMessageBoard;
   // A bare value on a board or digital sign means a limit only if the same sign showed SPEED LIMIT (another
   // phase, or the static legend of a digital sign) and never an advisory phrase.
   auto effective = [&](const Vote& v) {
-    if (v.cls != ReadingClass::kValueOnly) return v.cls;
+    // A bare numeral counted as an R2-1's limit while the sign looked like one; on a digital sign it is
+    // only a value, which the sign's SPEED LIMIT legend has to make a limit.
+    const bool bare_numeral = v.cls == ReadingClass::kRegulatory && !v.limit_phrase;
+    if (v.cls != ReadingClass::kValueOnly && !(bare_numeral && t.kind == SignKind::kDigitalSign))
+      return v.cls;
     if (t.kind != SignKind::kMessageBoard && t.kind != SignKind::kDigitalSign) return ReadingClass::kNone;
     if (t.advisory_phrase) return ReadingClass::kAdvisory;
     return t.limit_phrase ? ReadingClass::kRegulatory : ReadingClass::kNone;
@@ -126,9 +164,18 @@ void SignTracker::decide(Track& t, std::int64_t frame, std::vector<SignDecision>
   bool accept = false;
   std::string reason;
   if (board) {
-    accept = total >= config_.board_min_weight && share >= config_.board_min_dominance;
-    reason = "message-board vote weight " + std::to_string(total).substr(0, 4) + ", share " +
-             std::to_string(share).substr(0, 4);
+    // The SPEED LIMIT phase is evidence for the board's message too: on a short pass the value phase may
+    // be legible only once or twice while the legend phase is read many times. Its support is capped and
+    // the value itself still needs one clean reading and the dominance.
+    const bool regulatory = best->first.first == ReadingClass::kRegulatory;
+    const double phrase = regulatory
+                              ? std::min(config_.board_phrase_max,
+                                         config_.board_phrase_weight * static_cast<double>(t.phrase_weight))
+                              : 0.0;
+    accept = total + phrase >= config_.board_min_weight && share >= config_.board_min_dominance &&
+             best->second >= config_.board_min_value_weight;
+    reason = "message-board vote weight " + std::to_string(total).substr(0, 4) + " + SPEED LIMIT phase " +
+             std::to_string(phrase).substr(0, 4) + ", share " + std::to_string(share).substr(0, 4);
   } else {
     accept = t.frames >= config_.min_track_frames &&
              static_cast<int>(std::lround(best->second)) >= config_.min_readings &&

@@ -41,8 +41,9 @@ class SignTracker {
 
   /// Associates this frame's observations with tracks (greedy by IoU, then centre distance) and returns
   /// the decisions that became confirmed in this frame. `ids`, when given, receives each observation's track.
+  /// `new_frame` false adds late readings to a frame already counted (the frame counts stay).
   std::vector<SignDecision> update(std::int64_t frame, const std::vector<SignObservation>& observations,
-                                   std::vector<int>* ids = nullptr);
+                                   std::vector<int>* ids = nullptr, bool new_frame = true);
   std::size_t track_count() const { return tracks_.size(); }
   void clear() { tracks_.clear(); }
 
@@ -52,19 +53,28 @@ class SignTracker {
     ReadingClass cls = ReadingClass::kNone;
     std::string condition;
     float weight = 0.0F;
+    bool limit_phrase = false;  // the reading itself said SPEED LIMIT (not a bare numeral)
   };
   struct Track {
     int id = 0;
     cv::Rect2f box;
+    // Image motion per frame (centre, and size as a factor): an approached sign drifts outwards and grows
+    // quickly, so association compares detections with where the sign should be now, not where it was.
+    cv::Point2f velocity{0.0F, 0.0F};
+    float growth = 1.0F;
     SignKind kind = SignKind::kStaticSign;
     int frames = 0;
     std::int64_t last_frame = 0;
     std::vector<Vote> votes;
-    bool limit_phrase = false;  // a board phase said SPEED LIMIT
+    bool limit_phrase = false;   // a board phase said SPEED LIMIT
+    float phrase_weight = 0.0F;  // summed confidence of the readings that said SPEED LIMIT
+    int digital_frames = 0;      // observations as a digital sign / as a message board
+    int board_frames = 0;
     bool advisory_phrase = false;
     std::map<ReadingClass, int> decided;  // value already emitted per class
   };
   void decide(Track& t, std::int64_t frame, std::vector<SignDecision>& out) const;
+  static cv::Rect2f predicted(const Track& t, std::int64_t frame);
 
   SpeedConfirmConfig config_;
   std::vector<Track> tracks_;
