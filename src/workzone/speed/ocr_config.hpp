@@ -28,6 +28,13 @@ struct OcrConfig {
   // a distant sign reach a size the detector was trained on.
   int crop_min_height = 256;
   int threads = 1;  // ONNX Runtime intra-op threads per session
+  // Recognition alphabet: "all" decodes each step over the whole PP-OCR vocabulary (Chinese + ASCII),
+  // "ascii" over printable ASCII only (US sign legends). Measured with tools/measure_speed.sh (seeds
+  // 501-505, 25 drives): identical on static signs (16/20), boards (8/30 passes) and degraded drives (5/25),
+  // one digital sign fewer with "ascii" (4/20 vs 5/20), no wrong value either way; 95/95 sign crops both.
+  // Small LED digits that decode as CJK noise decode as wrong-looking ASCII instead, which the parser
+  // rejects just the same.
+  std::string charset = "all";
 };
 
 template <typename V, typename C>
@@ -44,6 +51,7 @@ void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, Oc
   v.integer("rec_max_width", c.rec_max_width, 16, 8192);
   v.integer("crop_min_height", c.crop_min_height, 0, 2048);
   v.integer("threads", c.threads, 1, 64);
+  v.choice("charset", c.charset, {"ascii", "all"});
 }
 
 }  // namespace workzone

@@ -155,6 +155,7 @@ struct TextRecognizer::Impl {
   Model model;
   OcrConfig config;
   std::vector<std::string> keys;
+  std::vector<char> allowed;  // per class; empty = the whole vocabulary
   int height = 48;
   std::vector<float> buffer;
 };
@@ -185,6 +186,7 @@ Result<TextRecognizer> TextRecognizer::load(std::shared_ptr<InferenceRuntime> ru
   impl->model = std::move(*model);
   impl->config = config;
   impl->keys = std::move(*keys);
+  if (config.charset == "ascii") impl->allowed = ascii_class_mask(impl->keys);
   return TextRecognizer(std::move(impl));
 }
 
@@ -210,7 +212,8 @@ Result<DecodedText> TextRecognizer::recognize(const cv::Mat& image) {
     return fail("OCR recognition output " + shape_text(shape) + " has not " + std::to_string(classes) +
                 " classes");
   return ctc_greedy_decode((*outputs)[0].GetTensorData<float>(), static_cast<int>(shape[1]),
-                           static_cast<int>(shape[2]), impl_->keys);
+                           static_cast<int>(shape[2]), impl_->keys,
+                           impl_->allowed.empty() ? nullptr : &impl_->allowed);
 }
 
 }  // namespace workzone

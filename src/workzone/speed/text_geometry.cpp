@@ -118,13 +118,29 @@ cv::Mat crop_text_box(const cv::Mat& image, const TextBox& box) {
   return out;
 }
 
+std::vector<char> ascii_class_mask(const std::vector<std::string>& keys) {
+  std::vector<char> mask(keys.size() + 2, 1);
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    const std::string& key = keys[k];
+    mask[k + 1] = key.size() == 1 && key[0] >= 0x20 && key[0] < 0x7F;
+  }
+  return mask;
+}
+
 DecodedText ctc_greedy_decode(const float* probs, int steps, int classes,
-                              const std::vector<std::string>& keys) {
+                              const std::vector<std::string>& keys, const std::vector<char>* allowed) {
   DecodedText out;
   int prev = 0;
+  const bool masked = allowed != nullptr && static_cast<int>(allowed->size()) == classes;
   for (int t = 0; t < steps; ++t) {
     const float* row = probs + static_cast<std::ptrdiff_t>(t) * classes;
-    const int best = static_cast<int>(std::max_element(row, row + classes) - row);
+    int best = 0;
+    if (masked) {
+      for (int c = 1; c < classes; ++c)
+        if ((*allowed)[static_cast<std::size_t>(c)] && row[c] > row[best]) best = c;
+    } else {
+      best = static_cast<int>(std::max_element(row, row + classes) - row);
+    }
     const float p = row[best];
     if (best != 0 && best == prev) {
       out.char_confidences.back() = std::max(out.char_confidences.back(), p);

@@ -39,9 +39,16 @@ struct DecodedText {
 };
 
 /// CTC greedy decoding of a [steps x classes] row-major probability matrix. Class 0 is the blank, 1..N are
-/// keys[i-1], N+1 is the space.
+/// keys[i-1], N+1 is the space. With `allowed` (one flag per class; blank and space are always allowed),
+/// each step's argmax is taken over the allowed classes only.
 DecodedText ctc_greedy_decode(const float* probs, int steps, int classes,
-                              const std::vector<std::string>& keys);
+                              const std::vector<std::string>& keys,
+                              const std::vector<char>* allowed = nullptr);
+
+/// One flag per recognition class (blank, keys..., space): true for the blank, the space and every key that
+/// is printable ASCII. US sign legends are ASCII; the PP-OCR vocabulary's 6,000 CJK characters only turn
+/// small blurred digits into noise.
+std::vector<char> ascii_class_mask(const std::vector<std::string>& keys);
 
 /// Reads ppocr_keys_v1.txt with getline, so the last line without a newline counts (6623 keys).
 Result<std::vector<std::string>> load_ocr_keys(const std::string& path);
