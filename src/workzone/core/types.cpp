@@ -5,6 +5,12 @@
 
 namespace workzone {
 
+double box_iou(const cv::Rect2f& a, const cv::Rect2f& b) {
+  const double inter = (a & b).area();
+  const double uni = static_cast<double>(a.area()) + b.area() - inter;
+  return uni > 0 ? inter / uni : 0.0;
+}
+
 const char* to_string(ZoneState state) {
   switch (state) {
     case ZoneState::kOutside:

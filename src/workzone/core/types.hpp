@@ -33,6 +33,9 @@ struct FramePerception {
 enum class ZoneState { kOutside = 0, kApproaching = 1, kInside = 2, kExiting = 3 };
 
 const char* to_string(ZoneState state);
+
+/// Intersection over union of two boxes; 0 when their union is empty.
+double box_iou(const cv::Rect2f& a, const cv::Rect2f& b);
 std::optional<ZoneState> parse_zone_state(const std::string& text);
 
 }  // namespace workzone

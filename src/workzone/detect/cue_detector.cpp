@@ -7,6 +7,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "workzone/core/types.hpp"
+
 namespace workzone {
 namespace {
 
@@ -41,12 +43,6 @@ struct Track {
   int age = 0;
   int missed = 0;
 };
-
-double iou(const cv::Rect& a, const cv::Rect& b) {
-  const double inter = (a & b).area();
-  const double uni = a.area() + b.area() - inter;
-  return uni > 0 ? inter / uni : 0.0;
-}
 
 struct UnionFind {
   std::vector<int> parent;
@@ -444,7 +440,8 @@ std::vector<double> CueDetector::Impl::persistence(const std::vector<Candidate>&
       const double dy = (tb.y + tb.height / 2.0) - (c.box.y + c.box.height / 2.0);
       const double reach = 0.6 * std::max({c.box.width, c.box.height, tb.width, tb.height}) + 3.0;
       const double dist = std::sqrt(dx * dx + dy * dy);
-      const double q = std::max(iou(tb, c.box), dist <= reach ? 0.01 + 0.5 * (1.0 - dist / reach) : 0.0);
+      const double q = std::max(box_iou(cv::Rect2f(tb), cv::Rect2f(c.box)),
+                                dist <= reach ? 0.01 + 0.5 * (1.0 - dist / reach) : 0.0);
       if (q > best_q) {
         best_q = q;
         best = static_cast<int>(t);

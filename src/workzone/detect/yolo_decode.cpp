@@ -6,6 +6,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "workzone/core/types.hpp"
+
 namespace workzone {
 
 cv::Rect2f Letterbox::to_native(const cv::Rect2f& b, const cv::Size& native) const {
@@ -102,9 +104,7 @@ std::vector<Detection> class_wise_nms(std::vector<Detection> dets, float iou_thr
     bool suppressed = false;
     for (const Detection& k : kept) {
       if (k.class_name != d.class_name) continue;
-      const float inter = (k.box & d.box).area();
-      const float uni = k.box.area() + d.box.area() - inter;
-      if (uni > 0 && inter / uni > iou_threshold) {
+      if (box_iou(k.box, d.box) > iou_threshold) {
         suppressed = true;
         break;
       }

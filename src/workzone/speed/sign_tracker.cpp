@@ -3,14 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "workzone/core/types.hpp"
+
 namespace workzone {
 namespace {
-
-double iou(const cv::Rect2f& a, const cv::Rect2f& b) {
-  const float inter = (a & b).area();
-  const float uni = a.area() + b.area() - inter;
-  return uni > 0 ? inter / uni : 0.0;
-}
 
 double centre_distance(const cv::Rect2f& a, const cv::Rect2f& b) {
   const cv::Point2f ca(a.x + a.width / 2, a.y + a.height / 2);
@@ -55,7 +51,7 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
   for (const auto& t : tracks_) expected.push_back(predicted(t, frame));
   for (std::size_t o = 0; o < observations.size(); ++o) {
     for (std::size_t t = 0; t < tracks_.size(); ++t) {
-      const double i = iou(observations[o].box, expected[t]);
+      const double i = box_iou(observations[o].box, expected[t]);
       const double d = centre_distance(observations[o].box, expected[t]);
       if (i >= config_.iou_gate)
         pairs.push_back({1.0 - i, o, t});

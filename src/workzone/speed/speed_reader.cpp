@@ -10,16 +10,11 @@
 #include <spdlog/spdlog.h>
 #include <opencv2/imgproc.hpp>
 
+#include "workzone/core/types.hpp"
 #include "workzone/speed/led_reconstruct.hpp"
 
 namespace workzone {
 namespace {
-
-double iou(const cv::Rect2f& a, const cv::Rect2f& b) {
-  const float inter = (a & b).area();
-  const float uni = a.area() + b.area() - inter;
-  return uni > 0 ? inter / uni : 0.0;
-}
 
 bool is_led(SignKind kind) { return kind == SignKind::kDigitalSign || kind == SignKind::kMessageBoard; }
 
@@ -174,7 +169,7 @@ void SpeedReader::submit(std::int64_t frame, double time_sec, const cv::Mat& nat
       int best = -1;
       double best_iou = 0.3;
       for (std::size_t h = 0; h < led_.size(); ++h) {
-        const double v = iou(led_[h].box, c.box);
+        const double v = box_iou(led_[h].box, c.box);
         if (!used[h] && v >= best_iou) best = static_cast<int>(h), best_iou = v;
       }
       if (best < 0) {

@@ -2,16 +2,11 @@
 
 #include <cmath>
 
+#include "workzone/core/types.hpp"
 #include "workzone/speed/led_panels.hpp"
 
 namespace workzone {
 namespace {
-
-double iou(const cv::Rect2f& a, const cv::Rect2f& b) {
-  const float inter = (a & b).area();
-  const float uni = a.area() + b.area() - inter;
-  return uni > 0 ? inter / uni : 0.0;
-}
 
 nlohmann::json opt_json(const std::optional<int>& v) {
   return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
@@ -43,7 +38,7 @@ SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image,
   const auto covered_by = [&](const cv::Rect2f& box) {
     const cv::Point2f c(box.x + box.width / 2, box.y + box.height / 2);
     for (const auto& d : candidates)
-      if (iou(d.box, box) > 0.2 || d.box.contains(c)) return true;
+      if (box_iou(d.box, box) > 0.2 || d.box.contains(c)) return true;
     return false;
   };
   // LED boards no detector proposed (dark panels with lit dots) are read as message boards.
@@ -122,7 +117,7 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
     double best_iou = r.full_frame ? 0.05 : 0.2;
     for (std::size_t i = 0; i < obs.size(); ++i) {
       if (!r.full_frame && obs[i].kind != r.kind) continue;
-      const double v = iou(r.box, obs[i].box);
+      const double v = box_iou(r.box, obs[i].box);
       if (v > best_iou) best = static_cast<int>(i), best_iou = v;
     }
     if (best >= 0) {

@@ -6,14 +6,10 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "workzone/core/types.hpp"
+
 namespace workzone {
 namespace {
-
-double iou(const cv::Rect2f& a, const cv::Rect2f& b) {
-  const float inter = (a & b).area();
-  const float uni = a.area() + b.area() - inter;
-  return uni > 0 ? inter / uni : 0.0;
-}
 
 cv::Rect to_int(const cv::Rect2f& r, cv::Size frame) {
   const cv::Rect i(cvRound(r.x), cvRound(r.y), cvRound(r.width), cvRound(r.height));
@@ -92,7 +88,7 @@ std::optional<cv::Rect2f> TextRegionTracker::add(const cv::Mat& bgr, std::int64_
   if (px.width < 8 || px.height < 8) return std::nullopt;
   const cv::Rect2f box(px);
   for (auto& r : regions_) {
-    if (iou(r.box, box) > 0.2 || (r.box & box).area() > 0.6F * std::min(r.box.area(), box.area())) {
+    if (box_iou(r.box, box) > 0.2 || (r.box & box).area() > 0.6F * std::min(r.box.area(), box.area())) {
       return std::nullopt;  // already followed
     }
   }
