@@ -28,6 +28,17 @@ TEST(ContextVerifier, WedgeRatioCountsOnlyOrangeInTheLateralGroundWedges) {
   EXPECT_DOUBLE_EQ(f->alongside, 0.0);
 }
 
+TEST(ContextVerifier, UsesTheCueDetectorsOrangeWindow) {
+  cv::Mat frame = grey_frame();
+  frame(cv::Rect(10, 120, 20, 20)).setTo(cv::Scalar(0, 100, 255));  // H ~12
+  CueDetectorConfig narrow;
+  narrow.orange_h_hi = 8;  // detector.cue.orange_h_hi: this orange is no longer orange for either stage
+  ContextVerifier v(ContextVerifierConfig{}, narrow);
+  auto f = v.features(frame, {});
+  ASSERT_TRUE(f) << f.error().message;
+  EXPECT_DOUBLE_EQ(f->wedge_orange_ratio, 0.0);
+}
+
 TEST(ContextVerifier, AlongsideIsClosenessTimesLateralOffsetOfTheBestDevice) {
   ContextVerifierConfig config;  // pixel_weight 0: the score is the alongside term
   ContextVerifier v(config);

@@ -21,7 +21,12 @@ bool is_channelization(std::string_view name) {
 
 }  // namespace
 
-ContextVerifier::ContextVerifier(ContextVerifierConfig config) : config_(config) {}
+ContextVerifier::ContextVerifier(ContextVerifierConfig config, const CueDetectorConfig& colours)
+    : config_(config),
+      orange_red_h_lo_(colours.orange_red_h_lo),
+      orange_h_hi_(colours.orange_h_hi),
+      orange_s_min_(colours.orange_s_min),
+      orange_v_min_(colours.orange_v_min) {}
 
 Result<ContextFeatures> ContextVerifier::features(const cv::Mat& bgr,
                                                   const std::vector<Detection>& detections,
@@ -47,14 +52,12 @@ Result<ContextFeatures> ContextVerifier::features(const cv::Mat& bgr,
 
 double ContextVerifier::wedge_orange_ratio(const cv::Mat& bgr) {
   const ContextVerifierConfig& c = config_;
-
   const int W = std::min(c.process_width, bgr.cols);
   const int H = std::max(2, static_cast<int>(std::lround(static_cast<double>(bgr.rows) * W / bgr.cols)));
   cv::resize(bgr, small_, cv::Size(W, H), 0, 0, cv::INTER_AREA);
   cv::cvtColor(small_, hsv_, cv::COLOR_BGR2HSV);
-  cv::inRange(hsv_, cv::Scalar(0, c.orange_s_min, c.orange_v_min), cv::Scalar(c.orange_h_hi, 255, 255),
-              mask_);
-  cv::inRange(hsv_, cv::Scalar(c.orange_red_h_lo, c.orange_s_min, c.orange_v_min), cv::Scalar(179, 255, 255),
+  cv::inRange(hsv_, cv::Scalar(0, orange_s_min_, orange_v_min_), cv::Scalar(orange_h_hi_, 255, 255), mask_);
+  cv::inRange(hsv_, cv::Scalar(orange_red_h_lo_, orange_s_min_, orange_v_min_), cv::Scalar(179, 255, 255),
               tmp_);
   cv::bitwise_or(mask_, tmp_, mask_);
   const int top = std::clamp(static_cast<int>(std::lround(c.horizon_frac * H)), 0, H - 1);

@@ -24,6 +24,7 @@
 #include <type_traits>
 
 #include "workzone/config/fields.hpp"
+#include "workzone/detect/cue_detector.hpp"
 #include "workzone/verify/scene_verifier.hpp"
 
 namespace workzone {
@@ -35,11 +36,6 @@ struct ContextVerifierConfig {
   // Share of the width on each side that forms a lateral wedge; the centre (1 - 2 * this) is the road
   // ahead, where orange cars and tail lights are.
   double lateral_frac = 0.35;
-  // MUTCD fluorescent orange (OpenCV HSV), the cue detector's window, wrapping through red.
-  int orange_red_h_lo = 174;
-  int orange_h_hi = 18;
-  int orange_s_min = 125;
-  int orange_v_min = 65;
   // pixel term = sigmoid(pixel_k * (wedge orange ratio - pixel_center)).
   double pixel_k = 60.0;
   double pixel_center = 0.03;
@@ -55,10 +51,6 @@ void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, Co
   v.integer("process_width", c.process_width, 32, 4096);
   v.number("horizon_frac", c.horizon_frac, 0.05, 0.95);
   v.number("lateral_frac", c.lateral_frac, 0.05, 0.5);
-  v.integer("orange_red_h_lo", c.orange_red_h_lo, 0, 180);
-  v.integer("orange_h_hi", c.orange_h_hi, 0, 179);
-  v.integer("orange_s_min", c.orange_s_min, 0, 255);
-  v.integer("orange_v_min", c.orange_v_min, 0, 255);
   v.number("pixel_k", c.pixel_k, 0.0, 1000.0);
   v.number("pixel_center", c.pixel_center, 0.0, 1.0);
   v.number("alongside_k", c.alongside_k, 0.0, 1000.0);
@@ -74,7 +66,8 @@ struct ContextFeatures {
 
 class ContextVerifier : public SceneVerifier {
  public:
-  explicit ContextVerifier(ContextVerifierConfig config = {});
+  /// The orange window is the cue detector's (`detector.cue.orange_*`), so one tuning serves both.
+  explicit ContextVerifier(ContextVerifierConfig config = {}, const CueDetectorConfig& colours = {});
   std::string name() const override { return "context"; }
   Result<double> verify(const cv::Mat& frame_bgr, const std::vector<Detection>& detections) override;
   /// `with_pixels` false skips the pixel measurement (wedge_orange_ratio stays 0).
@@ -86,6 +79,7 @@ class ContextVerifier : public SceneVerifier {
   double wedge_orange_ratio(const cv::Mat& bgr);
 
   ContextVerifierConfig config_;
+  int orange_red_h_lo_, orange_h_hi_, orange_s_min_, orange_v_min_;
   cv::Mat small_, hsv_, mask_, tmp_;  // reused buffers
 };
 

@@ -21,7 +21,7 @@ Result<std::unique_ptr<SceneVerifier>> make_verifier(const Config& config,
   const std::string type = resolve_verifier(config, replaying_perception);
   if (type == kVerifierNone) return std::unique_ptr<SceneVerifier>();
   if (type == kVerifierContext)
-    return std::unique_ptr<SceneVerifier>(std::make_unique<ContextVerifier>(v.context));
+    return std::unique_ptr<SceneVerifier>(std::make_unique<ContextVerifier>(v.context, config.cue_detector));
   if (type == kVerifierClip) {
     if (!runtime) return fail("verifier.type clip needs ONNX Runtime, which could not be started");
     auto clip = ClipVerifier::create(std::move(runtime), v.clip);
