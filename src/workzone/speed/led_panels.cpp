@@ -6,6 +6,51 @@
 
 namespace workzone {
 
+namespace {
+
+/// A digital speed-limit sign too small for its panel to be found as a dark component: while the sign is
+/// 20-40 px tall its lit numerals fill most of the panel, so the unlit part breaks into specks. What stays
+/// visible is the white legend band (SPEED LIMIT) with a dark-and-lit band of about its width right below.
+void digital_sign_faces(const cv::Mat& white, const cv::Mat& lit, const cv::Mat& dark, double scale,
+                        const LedPanelConfig& c, std::vector<LedPanel>& out) {
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(white, labels, stats, centroids, 8, CV_32S);
+  const cv::Rect frame(0, 0, white.cols, white.rows);
+  const cv::Mat panelish = dark | lit;
+  const auto s = static_cast<float>(1.0 / scale);
+  for (int i = 1; i < n; ++i) {
+    const int x = stats.at<int>(i, cv::CC_STAT_LEFT), y = stats.at<int>(i, cv::CC_STAT_TOP);
+    const int w = stats.at<int>(i, cv::CC_STAT_WIDTH), h = stats.at<int>(i, cv::CC_STAT_HEIGHT);
+    // The legend band is wider than tall; the whole sign must reach min_height_px.
+    if (w < 4 || h < 2 || w < h || w > 4 * h || 2.0 * h < c.min_height_px * scale) continue;
+    // Larger signs are found from their dark panel; the band test is only needed (and only tested) below
+    // that, where an R2-1's black numerals could pass for a panel at larger sizes.
+    if (2.0 * h > 60.0 * scale) continue;
+    if (stats.at<int>(i, cv::CC_STAT_AREA) < 0.4 * w * h) continue;
+    const int ph = std::max(2, cvRound(1.1 * h));
+    const cv::Rect below(x + w / 8, y + h, std::max(1, w - w / 4), ph);
+    if ((below & frame) != below || x <= 0 || y <= 0) continue;
+    const double area = below.area();
+    const double panel = cv::countNonZero(panelish(below)) / area;
+    const double dark_frac = cv::countNonZero(dark(below)) / area;
+    const double lit_frac = cv::countNonZero(lit(below)) / area;
+    // An R2-1 is a white band (SPEED LIMIT) over more white face with black numerals: an LED panel is
+    // not mostly white.
+    const double white_frac = cv::countNonZero(white(below)) / area;
+    if (panel < c.min_fill || dark_frac < 0.15 || lit_frac < 0.05 || white_frac > c.max_white) continue;
+    const cv::Rect2f box(static_cast<float>(x) * s, static_cast<float>(y) * s, static_cast<float>(w) * s,
+                         static_cast<float>(h + ph) * s);
+    bool known = false;  // already found as a dark panel with the legend above it
+    for (const auto& p : out) known |= (p.box & box).area() > 0.3F * box.area();
+    if (!known)
+      out.push_back({cv::Rect2f(box.x - 0.1F * box.width, box.y - 0.08F * box.height, 1.2F * box.width,
+                                1.16F * box.height),
+                     true});
+  }
+}
+
+}  // namespace
+
 std::vector<LedPanel> led_panel_proposals(const cv::Mat& bgr, const LedPanelConfig& c) {
   std::vector<LedPanel> out;
   if (bgr.empty() || bgr.channels() != 3) return out;
@@ -18,8 +63,14 @@ std::vector<LedPanel> led_panel_proposals(const cv::Mat& bgr, const LedPanelConf
   const cv::Mat& v = ch[2];
   // Unlit panel: dark and not strongly coloured (dark foliage and shadows are green or blue-ish).
   cv::Mat dark = (v < c.dark_level) & (ch[1] < 140);
-  cv::Mat lit = v > c.lit_level;
+  // Lit dots are amber or white; red lit pixels are tail and brake lights, and a dark car with its lights on
+  // is otherwise the best "board" in most frames.
+  const cv::Mat red = ((ch[0] < 8) | (ch[0] > 165)) & (ch[1] > 110);
+  cv::Mat lit = (v > c.lit_level) & ~red;
   cv::Mat white = (v > 150) & (ch[1] < 60);
+  // Measured before closing: small dark text on a light face (an R2-1's legend) closes into a solid block
+  // too, but its pixels are mostly grey, not black.
+  const cv::Mat raw_dark = dark.clone();
   // The lit text leaves holes and gaps in the panel; closing joins the panel around it.
   cv::morphologyEx(dark, dark, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
   const cv::Mat panelish = dark | lit;  // the panel with its lit text
@@ -45,9 +96,14 @@ std::vector<LedPanel> led_panel_proposals(const cv::Mat& bgr, const LedPanelConf
     const cv::Rect r(x, y, w, h);
     const double area = static_cast<double>(r.area());
     const double fill = cv::countNonZero(panelish(r)) / area;
-    const double dark_frac = cv::countNonZero(dark(r)) / area;
+    const double dark_frac = cv::countNonZero(raw_dark(r)) / area;
     const double lit_frac = cv::countNonZero(lit(r)) / area;
-    if (fill < c.min_fill || dark_frac < c.min_dark || lit_frac < c.min_lit || lit_frac > c.max_lit) continue;
+    // Black numerals on a white face (an R2-1) are dark with bright around them too; an LED panel's lit
+    // dots are a minority of it.
+    const double white_frac = cv::countNonZero(white(r)) / area;
+    if (fill < c.min_fill || dark_frac < c.min_dark || lit_frac < c.min_lit || lit_frac > c.max_lit ||
+        white_frac > c.max_white)
+      continue;
     // A digital speed-limit sign: the panel sits in a white face whose upper part carries the legend.
     const int strip = std::max(3, h / 3);  // the face just above the panel: the legend's lower line
     const cv::Rect above = cv::Rect(x, y - strip, w, strip) & cv::Rect(0, 0, small.cols, small.rows);
@@ -68,6 +124,7 @@ std::vector<LedPanel> led_panel_proposals(const cv::Mat& bgr, const LedPanelConf
     p.box = cv::Rect2f(box.x * s, box.y * s, box.width * s, box.height * s);
     out.push_back(p);
   }
+  digital_sign_faces(white, lit, dark, scale, c, out);
   std::sort(out.begin(), out.end(),
             [](const LedPanel& a, const LedPanel& b) { return a.box.area() > b.box.area(); });
   return out;

@@ -21,6 +21,8 @@ struct LedPanelConfig {
   double min_dark = 0.3;  // dark pixels / box: mostly unlit
   double min_lit = 0.01;  // lit pixels / box: an unlit dark rectangle (window, tyre) is no board
   double max_lit = 0.6;
+  double max_white =
+      0.2;  // white pixels / box: white LEDs are dots, an R2-1's face around its numerals is not
 };
 
 struct LedPanel {

@@ -1,0 +1,78 @@
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "render_clip.hpp"
+#include "workzone/core/types.hpp"
+#include "workzone/speed/led_panels.hpp"
+
+namespace workzone {
+namespace {
+
+cv::Rect2f truth_box(const nlohmann::json& sign, std::int64_t frame) {
+  for (const auto& b : sign["boxes"])
+    if (b[0].get<std::int64_t>() == frame)
+      return {b[1].get<float>(), b[2].get<float>(), b[3].get<float>(), b[4].get<float>()};
+  return {};
+}
+
+// While a digital sign is 40-70 px tall, the frames in which it is legible, its lit numerals fill most of
+// the panel and the dark-panel search finds it in half the frames (7 of 14 here); the legend-over-panel
+// search proposes it in most of them. Below ~35 px neither finds it reliably (not asserted).
+TEST(LedPanels, ProposesLegibleDigitalSignsInMostFrames) {
+  const Clip clip = render_clip("speed-digital", 7, "digital_sign", 60);
+  ASSERT_FALSE(clip.sign.is_null());
+  const std::int64_t first = clip.sign["last_frame"].get<std::int64_t>() - 59;
+  int frames = 0, found = 0;
+  for (std::size_t i = 0; i < clip.frames.size(); ++i) {
+    const cv::Rect2f truth = truth_box(clip.sign, first + static_cast<std::int64_t>(i));
+    if (truth.height < 40 || truth.height > 70) continue;
+    ++frames;
+    for (const LedPanel& p : led_panel_proposals(clip.frames[i]))
+      if (p.digital && box_iou(p.box, truth) >= 0.3) {
+        ++found;
+        break;
+      }
+  }
+  ASSERT_GE(frames, 8);
+  EXPECT_GE(found, frames * 3 / 4) << found << " of " << frames << " frames";
+}
+
+// An R2-1 is a white SPEED LIMIT band over black numerals on white: the legend-over-panel search must not
+// take its numerals for an LED panel (the sign would then need an LED reading to give its limit).
+TEST(LedPanels, StaticSpeedLimitSignIsNoDigitalSign) {
+  const Clip clip = render_clip("speed-static", 7, "r2_1", 60);
+  ASSERT_FALSE(clip.sign.is_null());
+  const std::int64_t first = clip.sign["last_frame"].get<std::int64_t>() - 59;
+  int frames = 0;
+  for (std::size_t i = 0; i < clip.frames.size(); ++i) {
+    const cv::Rect2f truth = truth_box(clip.sign, first + static_cast<std::int64_t>(i));
+    if (truth.height < 20) continue;
+    ++frames;
+    for (const LedPanel& p : led_panel_proposals(clip.frames[i]))
+      EXPECT_LT(box_iou(p.box, truth), 0.2) << "frame " << first + static_cast<std::int64_t>(i);
+  }
+  EXPECT_GE(frames, 10);
+}
+
+// A dark car seen from behind with its tail lights on is a dark, unsaturated rectangle with bright dots: it
+// must not become a message-board candidate (it sat in front of the camera for whole drives, read as a
+// board in every OCR pass).
+TEST(LedPanels, CarWithTailLightsIsNoBoard) {
+  cv::Mat frame(540, 960, CV_8UC3, cv::Scalar(110, 110, 110));
+  const cv::Rect car(460, 220, 40, 30);
+  cv::rectangle(frame, car, cv::Scalar(30, 30, 32), cv::FILLED);
+  cv::rectangle(frame, cv::Rect(463, 228, 7, 5), cv::Scalar(40, 40, 230), cv::FILLED);
+  cv::rectangle(frame, cv::Rect(490, 228, 7, 5), cv::Scalar(40, 40, 230), cv::FILLED);
+  EXPECT_TRUE(led_panel_proposals(frame).empty());
+
+  // The same dark face with amber dots is a board.
+  cv::rectangle(frame, cv::Rect(463, 228, 7, 5), cv::Scalar(0, 170, 255), cv::FILLED);
+  cv::rectangle(frame, cv::Rect(490, 228, 7, 5), cv::Scalar(0, 170, 255), cv::FILLED);
+  const auto boards = led_panel_proposals(frame);
+  ASSERT_EQ(boards.size(), 1U);
+  EXPECT_FALSE(boards[0].digital);
+  EXPECT_GT(box_iou(boards[0].box, cv::Rect2f(car)), 0.6);
+}
+
+}  // namespace
+}  // namespace workzone
