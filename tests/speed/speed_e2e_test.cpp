@@ -64,6 +64,29 @@ TEST(SpeedEndToEnd, DigitalSignConfirmsItsValue) {
   EXPECT_EQ(m["wrong_value"], 0);
 }
 
+// Seed 7's signs are read late and often misread by text detection on the whole crop; the legend and the
+// panel read as lines of their own confirm the first one (30) within its pass. Every reading names the track
+// it went to.
+TEST(SpeedEndToEnd, DigitalSignLegendAndPanelAreReadAsLines) {
+  REQUIRE_MODELS();
+  const Clip clip = render_clip("speed-digital", 7, "digital_sign", 60);
+  ASSERT_FALSE(clip.frames.empty());
+  const StageRun run = run_stage(clip, SpeedReaderMode::kSync);
+  ASSERT_TRUE(run.last.speed_limit_mph.has_value());
+  EXPECT_EQ(*run.last.speed_limit_mph, 30);
+  EXPECT_EQ(run.last.speed_source, "digital_sign");
+  int limit_lines = 0;
+  for (const auto& r : run.readings) {
+    ASSERT_TRUE(r.contains("track_id"));
+    if (r["kind"] == "digital_sign" && r["class"] == "regulatory") {
+      ++limit_lines;
+      EXPECT_TRUE(r["track_id"].is_number());
+    }
+  }
+  EXPECT_GE(limit_lines, 3);
+  EXPECT_EQ(score(clip, run)["wrong_value"], 0);
+}
+
 void expect_board_read(const Clip& clip, const StageRun& run) {
   const int value = clip.sign["value_mph"].get<int>();
   ASSERT_TRUE(run.last.speed_limit_mph.has_value())

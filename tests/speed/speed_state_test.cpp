@@ -45,6 +45,40 @@ TEST(SignTracker, DisagreementBlocksConfirmation) {
   }
 }
 
+// A digital sign's panel holds two digits: "5" read off a "65" whose first digit flickered off is no vote,
+// so two partial reads do not block the three correct ones (3/5 = 60% would fail the 80% rule).
+TEST(SignTracker, SingleDigitOnADigitalSignIsNoVote) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  std::vector<SignDecision> all;
+  const char* reads[] = {"SPEED LIMIT 65", "SPEED LIMIT 5", "SPEED LIMIT 65", "5", "SPEED LIMIT 65"};
+  for (int f = 0; f < 20; ++f) {
+    std::optional<SpeedText> r;
+    if (f % 4 == 0) r = text(reads[f / 4], SignColour::kWhite, SignKind::kDigitalSign);
+    for (auto& d : tracker.update(f, {obs(300, SignKind::kDigitalSign, r)})) all.push_back(d);
+  }
+  ASSERT_EQ(all.size(), 1U);
+  EXPECT_EQ(all[0].value_mph, 65);
+  EXPECT_EQ(all[0].source, LimitSource::kDigitalSign);
+
+  // A board's "5 MPH" (a "25 MPH" phase with its first digit lost) is no vote either, SPEED LIMIT phase or
+  // not.
+  SignTracker board(SpeedConfirmConfig{});
+  for (int f = 0; f < 20; ++f) {
+    std::optional<SpeedText> r;
+    if (f % 2 == 0)
+      r = text(f % 4 == 0 ? "SPEED LIMIT" : "5 MPH", SignColour::kDark, SignKind::kMessageBoard);
+    EXPECT_TRUE(board.update(f, {obs(300, SignKind::kMessageBoard, r)}).empty());
+  }
+
+  // On a static sign a single digit still votes (5 mph is a legal limit), and here it blocks.
+  SignTracker fixed(SpeedConfirmConfig{});
+  for (int f = 0; f < 20; ++f) {
+    std::optional<SpeedText> r;
+    if (f % 4 == 0) r = text(reads[f / 4], SignColour::kWhite, SignKind::kStaticSign);
+    EXPECT_TRUE(fixed.update(f, {obs(300, SignKind::kStaticSign, r)}).empty());
+  }
+}
+
 TEST(SignTracker, ShortSightingYieldsNoLimit) {
   SignTracker tracker(SpeedConfirmConfig{});
   for (int f = 0; f < 10; ++f)

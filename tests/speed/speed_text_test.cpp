@@ -88,6 +88,11 @@ INSTANTIATE_TEST_SUITE_P(
         Golden{"SPEED LIMIT 45", O, MB, ReadingClass::kRegulatory, 45},  // amber LEDs are not a warning sign
         Golden{"SPEED LIMIT 40", D, DG, ReadingClass::kRegulatory, 40},
         Golden{"YOUR SPEED 45", D, DG, ReadingClass::kNone, 0},
+        // A digital sign's small legend, read line by line above its panel: L or I of LIMIT read as U.
+        Golden{"SPEED UMIT 30", W, DG, ReadingClass::kRegulatory, 30},
+        Golden{"sEro UMIT 30", W, DG, ReadingClass::kRegulatory, 30},
+        Golden{"LUMIT 45", W, DG, ReadingClass::kRegulatory, 45},
+        Golden{"MINIMUM 45", W, DG, ReadingClass::kNone, 0},
         // Pending (W3-5).
         Golden{"SPEED LIMIT 45 AHEAD", Y, ST, ReadingClass::kPending, 45},
         Golden{"SPEED LIMIT 45 AHEAD", W, ST, ReadingClass::kPending, 45},

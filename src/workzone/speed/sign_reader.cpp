@@ -29,6 +29,48 @@ SignReading make_reading(std::vector<TextLine> lines, const TextContext& context
 
 bool has_value(const SignReading& r) { return r.parsed.value_mph.has_value(); }
 
+TextBox box_of(const cv::Rect& r) {
+  TextBox box;
+  box.corners = {cv::Point2f(r.tl()), cv::Point2f(static_cast<float>(r.br().x), static_cast<float>(r.y)),
+                 cv::Point2f(r.br()), cv::Point2f(static_cast<float>(r.x), static_cast<float>(r.br().y))};
+  box.score = 1.0F;
+  return box;
+}
+
+/// Rows [top, bottom) of a digital sign's LED panel: the longest run of rows in the lower part of the crop
+/// whose middle columns are not white face (unlit LEDs or lit dots), with white face right above it.
+std::optional<cv::Range> led_panel_rows(const cv::Mat& bgr) {
+  cv::Mat hsv;
+  cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
+  const int x0 = bgr.cols / 4, x1 = bgr.cols - bgr.cols / 4;
+  if (x1 - x0 < 2 || bgr.rows < 8) return std::nullopt;
+  std::vector<double> face(static_cast<std::size_t>(bgr.rows));
+  for (int y = 0; y < bgr.rows; ++y) {
+    const auto* p = hsv.ptr<cv::Vec3b>(y);
+    int white = 0;
+    for (int x = x0; x < x1; ++x) white += p[x][2] > 140 && p[x][1] < 70;
+    face[static_cast<std::size_t>(y)] = static_cast<double>(white) / (x1 - x0);
+  }
+  int best_top = -1, best_len = 0;
+  for (int y = bgr.rows / 4; y < bgr.rows;) {
+    if (face[static_cast<std::size_t>(y)] > 0.2) {
+      ++y;
+      continue;
+    }
+    int e = y;
+    while (e < bgr.rows && face[static_cast<std::size_t>(e)] <= 0.2) ++e;
+    if (e - y > best_len) best_top = y, best_len = e - y;
+    y = e;
+  }
+  if (best_top < 0 || best_len < bgr.rows / 5) return std::nullopt;
+  // The legend: a band of face rows right above the panel.
+  int face_rows = 0;
+  for (int y = std::max(0, best_top - best_len); y < best_top; ++y)
+    face_rows += face[static_cast<std::size_t>(y)] > 0.3;
+  if (face_rows < best_len / 4) return std::nullopt;
+  return cv::Range(best_top, best_top + best_len);
+}
+
 }  // namespace
 
 SignColour estimate_sign_colour(const cv::Mat& bgr) {
@@ -131,14 +173,37 @@ Result<SignReading> SignReader::read_crop(const cv::Mat& bgr, SignKind kind, Sig
   cv::Mat part = bgr(numeral & cv::Rect(0, 0, bgr.cols, bgr.rows));
   auto text = ocr_.recognizer().recognize(part);
   if (!text) return tl::unexpected(text.error());
-  TextBox box;
-  box.corners = {cv::Point2f(numeral.tl()),
-                 cv::Point2f(static_cast<float>(numeral.br().x), static_cast<float>(numeral.y)),
-                 cv::Point2f(numeral.br()),
-                 cv::Point2f(static_cast<float>(numeral.x), static_cast<float>(numeral.br().y))};
-  box.score = 1.0F;
-  SignReading retry = make_reading({TextLine{box, std::move(*text)}}, context);
+  SignReading retry = make_reading({TextLine{box_of(numeral), std::move(*text)}}, context);
   return has_value(retry) ? retry : reading;
+}
+
+Result<std::optional<SignReading>> SignReader::read_digital_sign(const cv::Mat& bgr) {
+  if (bgr.empty()) return fail("empty sign crop");
+  const auto rows = led_panel_rows(bgr);
+  if (!rows) return std::optional<SignReading>();
+  const cv::Rect all(0, 0, bgr.cols, bgr.rows);
+  const int ph = rows->size();
+  // SPEED LIMIT stands on two lines within about one panel height above the panel.
+  const int lh = std::max(2, (ph + ph / 8) / 2);
+  const cv::Rect upper = cv::Rect(bgr.cols / 12, rows->start - 2 * lh, bgr.cols - bgr.cols / 6, lh) & all;
+  const cv::Rect lower = cv::Rect(bgr.cols / 12, rows->start - lh, bgr.cols - bgr.cols / 6, lh) & all;
+  const cv::Rect panel = cv::Rect(bgr.cols / 12, rows->start, bgr.cols - bgr.cols / 6, ph) & all;
+  if (upper.height < 2 || lower.height < 2 || panel.height < 2) return std::optional<SignReading>();
+  std::vector<TextLine> lines;
+  for (const cv::Rect& line : {upper, lower}) {
+    auto text = ocr_.recognizer().recognize(bgr(line));
+    if (!text) return tl::unexpected(text.error());
+    lines.push_back({box_of(line), std::move(*text)});
+  }
+  cv::Mat digits = bgr(panel).clone();
+  const double scale = std::max(1.0, 64.0 / digits.rows);
+  cv::resize(digits, digits, cv::Size(), scale, scale, cv::INTER_CUBIC);
+  cv::GaussianBlur(digits, digits, cv::Size(), std::max(1.0, digits.rows / 35.0));
+  auto digit_text = ocr_.recognizer().recognize(digits);
+  if (!digit_text) return tl::unexpected(digit_text.error());
+  lines.push_back({box_of(panel), std::move(*digit_text)});
+  return std::optional<SignReading>(
+      make_reading(std::move(lines), {SignColour::kWhite, SignKind::kDigitalSign, false}));
 }
 
 Result<std::vector<SignReading>> SignReader::read_frame(const cv::Mat& bgr) {

@@ -47,6 +47,11 @@ class SignReader {
   /// numeral area alone, since the bare numeral of a white regulatory sign is its limit.
   Result<SignReading> read_crop(const cv::Mat& bgr, SignKind kind, SignColour colour = SignColour::kUnknown);
 
+  /// A digital speed-limit sign: the printed legend above the LED panel and the panel's numerals are
+  /// recognised as one line each (no text detection). The dot-matrix numerals are read as strokes
+  /// (upscaled, blurred by about a dot pitch). Nullopt when the crop shows no LED panel below a white face.
+  Result<std::optional<SignReading>> read_digital_sign(const cv::Mat& bgr);
+
   /// A whole photograph or frame: every sign-like text group. Text in the frame's top and bottom bands on a
   /// non-sign background is flagged as a camera overlay and never yields a limit.
   Result<std::vector<SignReading>> read_frame(const cv::Mat& bgr);

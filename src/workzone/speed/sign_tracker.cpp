@@ -14,6 +14,8 @@ double centre_distance(const cv::Rect2f& a, const cv::Rect2f& b) {
   return cv::norm(ca - cb) / std::max(1.0F, std::max(a.width, a.height));
 }
 
+bool is_led(SignKind kind) { return kind == SignKind::kDigitalSign || kind == SignKind::kMessageBoard; }
+
 LimitSource source_of(SignKind kind) {
   if (kind == SignKind::kMessageBoard) return LimitSource::kMessageBoard;
   if (kind == SignKind::kDigitalSign) return LimitSource::kDigitalSign;
@@ -131,6 +133,10 @@ void SignTracker::decide(Track& t, std::int64_t frame, std::vector<SignDecision>
   // A bare value on a board or digital sign means a limit only if the same sign showed SPEED LIMIT (another
   // phase, or the static legend of a digital sign) and never an advisory phrase.
   auto effective = [&](const Vote& v) {
+    // LED signs show work-zone limits of two digits: a single digit is a partial read (the first digit
+    // flickered off, banded or cut: "25 MPH" read as "5 MPH" confirmed a wrong 5 on a generated board), and
+    // as a vote it would outweigh the correct readings of a short pass.
+    if (is_led(t.kind) && v.value < 10) return ReadingClass::kNone;
     // A bare numeral counted as an R2-1's limit while the sign looked like one; on a digital sign it is
     // only a value, which the sign's SPEED LIMIT legend has to make a limit.
     const bool bare_numeral = v.cls == ReadingClass::kRegulatory && !v.limit_phrase;

@@ -266,14 +266,26 @@ void SpeedReader::run_job(Job& job, std::vector<SpeedReading>& out, SpeedReaderS
   for (auto& item : job.items) {
     cv::Mat image = item.crops.back();
     if (item.crops.size() > 1) image = pool_crops(align_crops(item.crops), LedPooling::kMax);
-    if (is_led(item.kind)) {
+    Result<SignReading> r = fail("not read");
+    bool structured = false;
+    if (item.kind == SignKind::kDigitalSign) {
+      auto d = reader_->read_digital_sign(image);
+      if (!d) {
+        r = tl::unexpected(d.error());
+        structured = true;
+      } else if (*d) {
+        r = std::move(**d);
+        structured = true;
+      }
+    }
+    if (!structured && is_led(item.kind)) {
       // Dot-matrix glyphs are read far better as strokes: upscale, then blur by about a dot pitch.
       const double scale = std::max(1.0, 128.0 / image.rows);
       cv::resize(image, image, cv::Size(), scale, scale, cv::INTER_CUBIC);
       cv::GaussianBlur(image, image, cv::Size(), std::max(1.0, image.rows / 70.0));
     }
-    auto r = reader_->read_crop(image, item.kind);
-    if (r && item.kind == SignKind::kDigitalSign && !r->parsed.value_mph) {
+    if (!structured) r = reader_->read_crop(image, item.kind);
+    if (!structured && r && item.kind == SignKind::kDigitalSign && !r->parsed.value_mph) {
       // The LED numerals sit in the lower panel; the detector often finds only the printed legend, so the
       // panel is recognised as one line, like the numeral retry of an R2-1.
       const cv::Rect panel(cvRound(image.cols * 0.1), cvRound(image.rows * 0.52), cvRound(image.cols * 0.8),

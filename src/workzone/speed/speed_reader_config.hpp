@@ -29,7 +29,10 @@ struct SpeedConfig {
   int max_candidates = 6;  // per pass, largest first: bounds the cost of a pass on busy frames
   // LED boards and digital signs: this many consecutive crops are aligned and max-pooled before OCR
   // (max measured best on banded sequences: 7/20 exact vs 0/20 for the median). 1 = no reconstruction.
-  int led_frames = 4;
+  // On generated drives (dev seeds 11-15) 2 frames read 10/20 digital signs, 1 frame 9/20 and 4 frames 7/20:
+  // an approached sign grows ~5% per frame, so pooling more frames smears the legend (translation-only
+  // alignment); 2 still fills the rows PWM flicker leaves dark in about a third of the frames.
+  int led_frames = 2;
   // Propose dark LED panels with lit dots as message boards when no detector did (led_panels.hpp).
   bool led_panels = true;
   OcrConfig ocr;

@@ -95,7 +95,11 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
     obs[i].reading = r.reading.parsed;
     obs[i].confidence = r.reading.confidence;
   };
+  // The observation each reading went to, so the written reading names its track.
+  std::vector<int> reading_obs;
+  reading_obs.reserve(readings.size());
   for (const auto& r : readings) {
+    reading_obs.push_back(-1);
     const auto& parsed = r.reading.parsed;
     out.readings.push_back({{"frame", r.frame},
                             {"used_frame", p.frame},
@@ -110,7 +114,8 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
     if (!r.full_frame && r.frame == p.frame && r.candidate >= 0 &&
         static_cast<std::size_t>(r.candidate) < obs_of.size() &&
         obs_of[static_cast<std::size_t>(r.candidate)] >= 0) {
-      attach(static_cast<std::size_t>(obs_of[static_cast<std::size_t>(r.candidate)]), r);
+      reading_obs.back() = obs_of[static_cast<std::size_t>(r.candidate)];
+      attach(static_cast<std::size_t>(reading_obs.back()), r);
       continue;
     }
     int best = -1;
@@ -121,6 +126,7 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
       if (v > best_iou) best = static_cast<int>(i), best_iou = v;
     }
     if (best >= 0) {
+      reading_obs.back() = best;
       attach(static_cast<std::size_t>(best), r);
     } else if (r.full_frame && !parsed.overlay &&
                (parsed.cls != ReadingClass::kNone || parsed.limit_phrase || parsed.cue != ZoneCue::kNone)) {
@@ -144,6 +150,7 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
           face_box = true;
         }
       }
+      reading_obs.back() = static_cast<int>(obs.size());
       const auto box = new_frame ? regions_.add(image, p.frame, text_box, kind, !face_box) : std::nullopt;
       if (box)
         obs.push_back({*box, kind, parsed, r.reading.confidence});
@@ -154,6 +161,10 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
 
   std::vector<int> ids;
   const std::vector<SignDecision> decisions = tracker_.update(p.frame, obs, &ids, new_frame);
+  for (std::size_t k = 0; k < reading_obs.size(); ++k)
+    out.readings[k]["track_id"] = reading_obs[k] >= 0 && static_cast<std::size_t>(reading_obs[k]) < ids.size()
+                                      ? nlohmann::json(ids[static_cast<std::size_t>(reading_obs[k])])
+                                      : nlohmann::json(nullptr);
 
   for (std::size_t i = 0; i < obs.size() && i < ids.size(); ++i) {
     if (!obs[i].reading || obs[i].reading->cue == ZoneCue::kNone) continue;

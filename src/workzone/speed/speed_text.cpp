@@ -129,6 +129,8 @@ constexpr std::array kKeywords{
     Keyword{"FINES", kFines},
     Keyword{"SPEED", kSpeed},
     Keyword{"LIMIT", kLimit},
+    Keyword{"LUMIT", kLimit},  // the I of a small LIMIT legend read as U
+    Keyword{"UMIT", kLimit},   // its L read as U (and its I lost): no other word looks like either
     Keyword{"AHEAD", kAhead},
     Keyword{"MILES", kDistance},
     Keyword{"NIGHT", kNight},
