@@ -4,6 +4,7 @@
 #include "render_clip.hpp"
 #include "workzone/core/types.hpp"
 #include "workzone/speed/led_panels.hpp"
+#include "workzone/speed/white_signs.hpp"
 
 namespace workzone {
 namespace {
@@ -52,6 +53,27 @@ TEST(LedPanels, StaticSpeedLimitSignIsNoDigitalSign) {
       EXPECT_LT(box_iou(p.box, truth), 0.2) << "frame " << first + static_cast<std::int64_t>(i);
   }
   EXPECT_GE(frames, 10);
+}
+
+// The cue detector rarely proposes an R2-1 while it is 20-45 px tall (5 of these 29 frames on the encoded
+// drive); the white-sign search proposes it in 11 of them.
+TEST(WhiteSigns, ProposesSmallSpeedLimitSigns) {
+  const Clip clip = render_clip("speed-static", 7, "r2_1", 60);
+  ASSERT_FALSE(clip.sign.is_null());
+  const std::int64_t first = clip.sign["last_frame"].get<std::int64_t>() - 59;
+  int frames = 0, found = 0;
+  for (std::size_t i = 0; i < clip.frames.size(); ++i) {
+    const cv::Rect2f truth = truth_box(clip.sign, first + static_cast<std::int64_t>(i));
+    if (truth.height < 20 || truth.height > 45) continue;
+    ++frames;
+    for (const cv::Rect2f& box : white_sign_proposals(clip.frames[i]))
+      if (box_iou(box, truth) >= 0.3) {
+        ++found;
+        break;
+      }
+  }
+  ASSERT_GE(frames, 15);
+  EXPECT_GE(found, frames / 3) << found << " of " << frames << " frames";
 }
 
 // A dark car seen from behind with its tail lights on is a dark, unsaturated rectangle with bright dots: it

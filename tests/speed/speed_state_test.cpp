@@ -79,6 +79,20 @@ TEST(SignTracker, SingleDigitOnADigitalSignIsNoVote) {
   }
 }
 
+// A sign seen 14 frames (one short of the rule) and then gone: an object appearing 20 frames later beside
+// where it was must not continue its track and lift it over 15 frames.
+TEST(SignTracker, StaleTrackIsNotContinuedByANearbyObject) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  for (int f = 0; f < 14; ++f) {
+    std::optional<SpeedText> r;
+    if (f % 4 == 0) r = text("SPEED LIMIT 45", SignColour::kWhite, SignKind::kDigitalSign);
+    EXPECT_TRUE(tracker.update(f, {obs(300, SignKind::kDigitalSign, r)}).empty());
+  }
+  for (int f = 34; f < 40; ++f)
+    EXPECT_TRUE(tracker.update(f, {obs(325, SignKind::kR2_1)}).empty()) << "frame " << f;
+  EXPECT_EQ(tracker.track_count(), 2U);
+}
+
 TEST(SignTracker, ShortSightingYieldsNoLimit) {
   SignTracker tracker(SpeedConfirmConfig{});
   for (int f = 0; f < 10; ++f)

@@ -23,9 +23,7 @@ void digital_sign_faces(const cv::Mat& white, const cv::Mat& lit, const cv::Mat&
     const int w = stats.at<int>(i, cv::CC_STAT_WIDTH), h = stats.at<int>(i, cv::CC_STAT_HEIGHT);
     // The legend band is wider than tall; the whole sign must reach min_height_px.
     if (w < 4 || h < 2 || w < h || w > 4 * h || 2.0 * h < c.min_height_px * scale) continue;
-    // Larger signs are found from their dark panel; the band test is only needed (and only tested) below
-    // that, where an R2-1's black numerals could pass for a panel at larger sizes.
-    if (2.0 * h > 60.0 * scale) continue;
+    if (h > c.max_height_frac * white.rows) continue;
     if (stats.at<int>(i, cv::CC_STAT_AREA) < 0.4 * w * h) continue;
     const int ph = std::max(2, cvRound(1.1 * h));
     const cv::Rect below(x + w / 8, y + h, std::max(1, w - w / 4), ph);
@@ -37,7 +35,7 @@ void digital_sign_faces(const cv::Mat& white, const cv::Mat& lit, const cv::Mat&
     // An R2-1 is a white band (SPEED LIMIT) over more white face with black numerals: an LED panel is
     // not mostly white.
     const double white_frac = cv::countNonZero(white(below)) / area;
-    if (panel < c.min_fill || dark_frac < 0.15 || lit_frac < 0.05 || white_frac > c.max_white) continue;
+    if (panel < c.min_fill || dark_frac < 0.15 || lit_frac < 0.05 || white_frac > 2 * c.max_white) continue;
     const cv::Rect2f box(static_cast<float>(x) * s, static_cast<float>(y) * s, static_cast<float>(w) * s,
                          static_cast<float>(h + ph) * s);
     bool known = false;  // already found as a dark panel with the legend above it

@@ -21,8 +21,10 @@ struct LedPanelConfig {
   double min_dark = 0.3;  // dark pixels / box: mostly unlit
   double min_lit = 0.01;  // lit pixels / box: an unlit dark rectangle (window, tyre) is no board
   double max_lit = 0.6;
-  double max_white =
-      0.2;  // white pixels / box: white LEDs are dots, an R2-1's face around its numerals is not
+  // White pixels / box: white LEDs are dots, an R2-1's face around its numerals is not. Measured on dev
+  // drives (speed-digital seeds 11-13, frames with signs 25-90 px): 0.2 proposed 153 of 440 digital-sign
+  // frames, 0.4 189 (1.0: 195), each hitting 1 of 67 frames of other signs.
+  double max_white = 0.2;
 };
 
 struct LedPanel {

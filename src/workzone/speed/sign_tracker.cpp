@@ -55,9 +55,13 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     for (std::size_t t = 0; t < tracks_.size(); ++t) {
       const double i = box_iou(observations[o].box, expected[t]);
       const double d = centre_distance(observations[o].box, expected[t]);
+      // A track unseen for a third of a second has no motion estimate worth extrapolating: only an
+      // overlapping box continues it (a nearby object had continued a digital sign's 14-frame track past
+      // the 15-frame rule, confirming its value on the wrong box).
+      const bool stale = frame - tracks_[t].last_frame > 10;
       if (i >= config_.iou_gate)
         pairs.push_back({1.0 - i, o, t});
-      else if (d <= config_.centre_gate)
+      else if (!stale && d <= config_.centre_gate)
         pairs.push_back({1.0 + d, o, t});
     }
   }
@@ -79,7 +83,9 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     Track& t = tracks_[static_cast<std::size_t>(assigned[o])];
     // The dark-panel test that tells a digital sign from an R2-1 flickers with the LEDs while the sign is
     // small: once a sign shows its LED panel, it is a digital sign for good.
-    if (t.kind == SignKind::kR2_1 && obs.kind == SignKind::kDigitalSign) t.kind = SignKind::kDigitalSign;
+    // The same holds for a white sign of unknown type (white_signs.hpp): its face was seen before its panel.
+    if ((t.kind == SignKind::kR2_1 || t.kind == SignKind::kStaticSign) && obs.kind == SignKind::kDigitalSign)
+      t.kind = SignKind::kDigitalSign;
     // An LED face proposed now as a digital sign, now as a board takes the kind it was seen as most often.
     t.digital_frames += obs.kind == SignKind::kDigitalSign;
     t.board_frames += obs.kind == SignKind::kMessageBoard;

@@ -35,6 +35,9 @@ struct SpeedConfig {
   int led_frames = 2;
   // Propose dark LED panels with lit dots as message boards when no detector did (led_panels.hpp).
   bool led_panels = true;
+  // Propose white rectangles with text (R2-1s 16-60 px tall, which the cue detector rarely proposes) as
+  // signs of unknown type (white_signs.hpp).
+  bool white_signs = true;
   OcrConfig ocr;
   // Three agreeing readings rather than the tracker's two: at 10 readings/s a legible sign yields ~10, and
   // two early misreads alone must not confirm.
@@ -56,6 +59,7 @@ void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, Sp
   v.integer("max_candidates", c.max_candidates, 1, 64);
   v.integer("led_frames", c.led_frames, 1, 16);
   v.flag("led_panels", c.led_panels);
+  v.flag("white_signs", c.white_signs);
   v.section("ocr", [&](auto& s) { visit_fields(s, c.ocr); });
   v.section("confirm", [&](auto& s) { visit_fields(s, c.confirm); });
 }

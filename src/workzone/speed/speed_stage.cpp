@@ -4,6 +4,7 @@
 
 #include "workzone/core/types.hpp"
 #include "workzone/speed/led_panels.hpp"
+#include "workzone/speed/white_signs.hpp"
 
 namespace workzone {
 namespace {
@@ -48,6 +49,13 @@ SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image,
       if (added < 2 && !covered_by(panel.box))
         candidates.push_back({panel.box, panel.digital ? SignKind::kDigitalSign : SignKind::kMessageBoard}),
             ++added;
+  }
+  // White regulatory signs too small for the detector, as signs of unknown type: only their SPEED LIMIT
+  // legend can make a limit.
+  if (config_.white_signs) {
+    int added = 0;
+    for (const cv::Rect2f& box : white_sign_proposals(image))
+      if (added < 2 && !covered_by(box)) candidates.push_back({box, SignKind::kStaticSign}), ++added;
   }
   // Text regions found by the full-frame pass join the candidates wherever nothing else covers them.
   regions_.update(image, p.frame);
