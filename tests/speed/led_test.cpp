@@ -6,6 +6,7 @@
 
 #include "workzone/speed/led_reconstruct.hpp"
 #include "workzone/speed/ocr.hpp"
+#include "workzone/speed/sign_reader.hpp"
 
 namespace workzone {
 namespace {
@@ -74,6 +75,44 @@ TEST(Led, CharacterVote) {
                                     {"SPEEDLIMIT45", std::vector<float>(12, 0.9F), 0.9F}};
   EXPECT_EQ(vote_characters(reads).text, "SPEED LIMIT 45");
   EXPECT_TRUE(vote_characters({}).text.empty());
+}
+
+// A two-line board in a crop with daylight scenery around it: the lines are found from their lit dot rows
+// within the dark panel and read one by one.
+TEST(Led, BoardLinesAreReadOneByOne) {
+  const auto dir = std::filesystem::path(ocr_model_dir(OcrConfig{}));
+  if (!std::filesystem::exists(dir / "ch_PP-OCRv4_rec_infer.onnx"))
+    GTEST_SKIP() << "PP-OCR models missing in " << dir << " (run scripts/setup.sh)";
+  auto runtime = InferenceRuntime::create();
+  ASSERT_TRUE(runtime);
+  auto ocr = Ocr::load(*runtime, OcrConfig{});
+  ASSERT_TRUE(ocr) << ocr.error().message;
+  SignReader reader(*ocr, OcrConfig{});
+  const auto board_crop = [](const std::string& top, const std::string& bottom) {
+    cv::Mat a = led_board(top), b = led_board(bottom);
+    cv::Mat panel(a.rows + b.rows, std::max(a.cols, b.cols), CV_8UC3, cv::Scalar(15, 15, 15));
+    a.copyTo(panel(cv::Rect((panel.cols - a.cols) / 2, 0, a.cols, a.rows)));
+    b.copyTo(panel(cv::Rect((panel.cols - b.cols) / 2, a.rows, b.cols, b.rows)));
+    cv::Mat crop(panel.rows + 40, panel.cols + 40, CV_8UC3, cv::Scalar(235, 215, 190));  // sky
+    panel.copyTo(crop(cv::Rect(20, 20, panel.cols, panel.rows)));
+    return crop;
+  };
+  auto legend = reader.read_led_board(board_crop("SPEED", "LIMIT"));
+  ASSERT_TRUE(legend) << legend.error().message;
+  ASSERT_TRUE(legend->has_value());
+  ASSERT_EQ((*legend)->lines.size(), 2U) << (*legend)->text;
+  EXPECT_EQ(compact((*legend)->text), "SPEEDLIMIT");
+  EXPECT_TRUE((*legend)->parsed.limit_phrase);
+  EXPECT_LT((*legend)->lines[0].box.bounds().y, (*legend)->lines[1].box.bounds().y);
+
+  auto value = reader.read_led_board(board_crop("45", "MPH"));
+  ASSERT_TRUE(value && value->has_value());
+  EXPECT_EQ((*value)->parsed.value_mph, 45) << (*value)->text;
+
+  // A crop with no dark panel (a white sign) is no board.
+  auto none = reader.read_led_board(cv::Mat(80, 120, CV_8UC3, cv::Scalar(240, 240, 240)));
+  ASSERT_TRUE(none);
+  EXPECT_FALSE(none->has_value());
 }
 
 // Measures which reconstruction reads banded LED text best; prints the table used to choose the default.

@@ -71,6 +71,73 @@ std::optional<cv::Range> led_panel_rows(const cv::Mat& bgr) {
   return cv::Range(best_top, best_top + best_len);
 }
 
+/// Lit text lines of a dark LED board, inside its panel: runs of rows holding lit dots once a vertical
+/// closing has joined a glyph's dot rows; each with the columns it spans.
+std::vector<cv::Rect> led_text_lines(const cv::Mat& crop) {
+  cv::Mat full_grey;
+  cv::cvtColor(crop, full_grey, cv::COLOR_BGR2GRAY);
+  // Only the dark panel: the crop's margin shows daylight scenery brighter than any LED. The panel is the
+  // largest dark component once closing has bridged the lit text.
+  cv::Mat dark = full_grey < 60;
+  const int kernel = std::max(3, crop.rows / 12) | 1;
+  // Zero outside the crop: a panel grown to the crop's edge must shrink back from it.
+  cv::morphologyEx(dark, dark, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, {kernel, kernel}),
+                   cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(dark, labels, stats, centroids, 8, CV_32S);
+  int best = 0;
+  for (int i = 1; i < n; ++i)
+    if (best == 0 || stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) best = i;
+  if (best == 0 || 5 * static_cast<std::size_t>(stats.at<int>(best, cv::CC_STAT_AREA)) < crop.total())
+    return {};
+  const cv::Rect panel(stats.at<int>(best, cv::CC_STAT_LEFT), stats.at<int>(best, cv::CC_STAT_TOP),
+                       stats.at<int>(best, cv::CC_STAT_WIDTH), stats.at<int>(best, cv::CC_STAT_HEIGHT));
+  const cv::Mat bgr = crop(panel);
+  const cv::Mat grey = full_grey(panel);
+  double max_v = 0;
+  cv::minMaxLoc(grey, nullptr, &max_v);
+  const cv::Mat lit = grey > std::max(90.0, 0.5 * max_v);
+  // A board line is 7 dot rows on a 9-row pitch and a two-line board ~20 pitches tall: closing over about
+  // a pitch joins a glyph's dot rows but not the two-pitch gap between lines.
+  const double pitch = bgr.rows / 20.0;
+  cv::Mat joined;
+  cv::morphologyEx(lit, joined, cv::MORPH_CLOSE,
+                   cv::getStructuringElement(cv::MORPH_RECT, {1, std::max(1, cvRound(1.2 * pitch))}));
+  cv::Mat profile;
+  cv::reduce(joined / 255, profile, 1, cv::REDUCE_SUM, CV_32F);
+  std::vector<cv::Range> runs;
+  for (int y = 0; y < bgr.rows;) {
+    if (profile.at<float>(y) <= 0.03F * static_cast<float>(bgr.cols)) {
+      ++y;
+      continue;
+    }
+    int e = y;
+    while (e < bgr.rows && profile.at<float>(e) > 0.03F * static_cast<float>(bgr.cols)) ++e;
+    // Two partial glyph rows (a rolling-shutter band left the middle dark) are one line.
+    if (!runs.empty() && runs.back().size() < 4 * pitch && e - y < 4 * pitch &&
+        e - runs.back().start < 8 * pitch)
+      runs.back().end = e;
+    else
+      runs.emplace_back(y, e);
+    y = e;
+  }
+  std::erase_if(runs, [&](const cv::Range& r) { return r.size() < 2 * pitch || r.size() < 3; });
+  std::vector<cv::Rect> lines;
+  const cv::Rect all(0, 0, bgr.cols, bgr.rows);
+  for (const cv::Range& r : runs) {
+    cv::Mat cols;
+    cv::reduce(lit.rowRange(r) / 255, cols, 0, cv::REDUCE_SUM, CV_32F);
+    int x0 = -1, x1 = -1;
+    for (int x = 0; x < bgr.cols; ++x)
+      if (cols.at<float>(x) > 0) x1 = x, x0 = x0 < 0 ? x : x0;
+    if (x0 < 0) continue;
+    const int m = std::max(2, r.size() / 3);
+    const cv::Rect line = cv::Rect(x0 - m, r.start - m, x1 - x0 + 1 + 2 * m, r.size() + 2 * m) & all;
+    lines.push_back(line + panel.tl());
+  }
+  return lines;
+}
+
 }  // namespace
 
 SignColour estimate_sign_colour(const cv::Mat& bgr) {
@@ -204,6 +271,25 @@ Result<std::optional<SignReading>> SignReader::read_digital_sign(const cv::Mat& 
   lines.push_back({box_of(panel), std::move(*digit_text)});
   return std::optional<SignReading>(
       make_reading(std::move(lines), {SignColour::kWhite, SignKind::kDigitalSign, false}));
+}
+
+Result<std::optional<SignReading>> SignReader::read_led_board(const cv::Mat& bgr) {
+  if (bgr.empty()) return fail("empty board crop");
+  const std::vector<cv::Rect> rects = led_text_lines(bgr);
+  if (rects.empty() || rects.size() > 3) return std::optional<SignReading>();
+  std::vector<TextLine> lines;
+  for (const cv::Rect& rect : rects) {
+    // Dot-matrix glyphs are read far better as strokes: upscale, then blur by about a dot pitch.
+    cv::Mat line = bgr(rect).clone();
+    const double scale = std::max(1.0, 64.0 / line.rows);
+    cv::resize(line, line, cv::Size(), scale, scale, cv::INTER_CUBIC);
+    cv::GaussianBlur(line, line, cv::Size(), std::max(1.0, line.rows / 35.0));
+    auto text = ocr_.recognizer().recognize(line);
+    if (!text) return tl::unexpected(text.error());
+    lines.push_back({box_of(rect), std::move(*text)});
+  }
+  return std::optional<SignReading>(
+      make_reading(std::move(lines), {SignColour::kDark, SignKind::kMessageBoard, false}));
 }
 
 Result<std::vector<SignReading>> SignReader::read_frame(const cv::Mat& bgr) {

@@ -52,6 +52,11 @@ class SignReader {
   /// (upscaled, blurred by about a dot pitch). Nullopt when the crop shows no LED panel below a white face.
   Result<std::optional<SignReading>> read_digital_sign(const cv::Mat& bgr);
 
+  /// An LED message board: its lit text lines (found by their rows of lit dots) are recognised one by one
+  /// as dot-matrix lines (no text detection), top to bottom. Nullopt when the crop shows no lit lines or
+  /// more than a board's three.
+  Result<std::optional<SignReading>> read_led_board(const cv::Mat& bgr);
+
   /// A whole photograph or frame: every sign-like text group. Text in the frame's top and bottom bands on a
   /// non-sign background is flagged as a camera overlay and never yields a limit.
   Result<std::vector<SignReading>> read_frame(const cv::Mat& bgr);

@@ -268,8 +268,9 @@ void SpeedReader::run_job(Job& job, std::vector<SpeedReading>& out, SpeedReaderS
     if (item.crops.size() > 1) image = pool_crops(align_crops(item.crops), LedPooling::kMax);
     Result<SignReading> r = fail("not read");
     bool structured = false;
-    if (item.kind == SignKind::kDigitalSign) {
-      auto d = reader_->read_digital_sign(image);
+    if (is_led(item.kind)) {
+      auto d = item.kind == SignKind::kDigitalSign ? reader_->read_digital_sign(image)
+                                                   : reader_->read_led_board(image);
       if (!d) {
         r = tl::unexpected(d.error());
         structured = true;
