@@ -1,9 +1,9 @@
-#include <filesystem>
 #include <random>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "speed/ocr_models.hpp"
 #include "workzone/speed/led_reconstruct.hpp"
 #include "workzone/speed/ocr.hpp"
 #include "workzone/speed/sign_reader.hpp"
@@ -80,9 +80,7 @@ TEST(Led, CharacterVote) {
 // A two-line board in a crop with daylight scenery around it: the lines are found from their lit dot rows
 // within the dark panel and read one by one.
 TEST(Led, BoardLinesAreReadOneByOne) {
-  const auto dir = std::filesystem::path(ocr_model_dir(OcrConfig{}));
-  if (!std::filesystem::exists(dir / "ch_PP-OCRv4_rec_infer.onnx"))
-    GTEST_SKIP() << "PP-OCR models missing in " << dir << " (run scripts/setup.sh)";
+  REQUIRE_MODELS();
   auto runtime = InferenceRuntime::create();
   ASSERT_TRUE(runtime);
   auto ocr = Ocr::load(*runtime, OcrConfig{});
@@ -117,9 +115,7 @@ TEST(Led, BoardLinesAreReadOneByOne) {
 
 // Measures which reconstruction reads banded LED text best; prints the table used to choose the default.
 TEST(Led, ReconstructionComparison) {
-  const auto dir = std::filesystem::path(ocr_model_dir(OcrConfig{}));
-  if (!std::filesystem::exists(dir / "ch_PP-OCRv4_rec_infer.onnx"))
-    GTEST_SKIP() << "PP-OCR models missing in " << dir << " (run scripts/setup.sh)";
+  REQUIRE_MODELS();
   auto runtime = InferenceRuntime::create();
   ASSERT_TRUE(runtime);
   auto rec = TextRecognizer::load(*runtime, OcrConfig{});

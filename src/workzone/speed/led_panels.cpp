@@ -50,22 +50,21 @@ void digital_sign_faces(const cv::Mat& white, const cv::Mat& lit, const cv::Mat&
 }  // namespace
 
 std::vector<LedPanel> led_panel_proposals(const cv::Mat& bgr, const LedPanelConfig& c) {
+  return led_panel_proposals(half_res_hsv(bgr), c);
+}
+
+std::vector<LedPanel> led_panel_proposals(const HalfResHsv& hsv, const LedPanelConfig& c) {
   std::vector<LedPanel> out;
-  if (bgr.empty() || bgr.channels() != 3) return out;
-  const double scale = bgr.cols > 640 ? 0.5 : 1.0;
-  cv::Mat small, hsv;
-  cv::resize(bgr, small, cv::Size(), scale, scale, cv::INTER_AREA);
-  cv::cvtColor(small, hsv, cv::COLOR_BGR2HSV);
-  std::vector<cv::Mat> ch;
-  cv::split(hsv, ch);
-  const cv::Mat& v = ch[2];
+  if (hsv.empty()) return out;
+  const double scale = hsv.scale;
+  const cv::Mat& v = hsv.v;
   // Unlit panel: dark and not strongly coloured (dark foliage and shadows are green or blue-ish).
-  cv::Mat dark = (v < c.dark_level) & (ch[1] < 140);
+  cv::Mat dark = (v < c.dark_level) & (hsv.s < 140);
   // Lit dots are amber or white; red lit pixels are tail and brake lights, and a dark car with its lights on
   // is otherwise the best "board" in most frames.
-  const cv::Mat red = ((ch[0] < 8) | (ch[0] > 165)) & (ch[1] > 110);
+  const cv::Mat red = ((hsv.h < 8) | (hsv.h > 165)) & (hsv.s > 110);
   cv::Mat lit = (v > c.lit_level) & ~red;
-  cv::Mat white = (v > 150) & (ch[1] < 60);
+  cv::Mat white = (v > 150) & (hsv.s < 60);
   // Measured before closing: small dark text on a light face (an R2-1's legend) closes into a solid block
   // too, but its pixels are mostly grey, not black.
   const cv::Mat raw_dark = dark.clone();
@@ -87,10 +86,10 @@ std::vector<LedPanel> led_panel_proposals(const cv::Mat& bgr, const LedPanelConf
         break;
       }
     }
-    if (h < min_h || h > c.max_height_frac * small.rows) continue;
+    if (h < min_h || h > c.max_height_frac * hsv.rows()) continue;
     const double aspect = static_cast<double>(w) / h;
     if (aspect < c.min_aspect || aspect > c.max_aspect) continue;
-    if (x <= 0 || y <= 0 || x + w >= small.cols || y + h >= small.rows) continue;  // cut by the frame edge
+    if (x <= 0 || y <= 0 || x + w >= hsv.cols() || y + h >= hsv.rows()) continue;  // cut by the frame edge
     const cv::Rect r(x, y, w, h);
     const double area = static_cast<double>(r.area());
     const double fill = cv::countNonZero(panelish(r)) / area;
@@ -104,7 +103,7 @@ std::vector<LedPanel> led_panel_proposals(const cv::Mat& bgr, const LedPanelConf
       continue;
     // A digital speed-limit sign: the panel sits in a white face whose upper part carries the legend.
     const int strip = std::max(3, h / 3);  // the face just above the panel: the legend's lower line
-    const cv::Rect above = cv::Rect(x, y - strip, w, strip) & cv::Rect(0, 0, small.cols, small.rows);
+    const cv::Rect above = cv::Rect(x, y - strip, w, strip) & cv::Rect(0, 0, hsv.cols(), hsv.rows());
     LedPanel p;
     cv::Rect2f box(static_cast<float>(x), static_cast<float>(y), static_cast<float>(w),
                    static_cast<float>(h));

@@ -8,6 +8,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "workzone/speed/half_res.hpp"
+
 namespace workzone {
 
 struct LedPanelConfig {
@@ -35,5 +37,6 @@ struct LedPanel {
 
 /// Dark panels with lit dots, largest first.
 std::vector<LedPanel> led_panel_proposals(const cv::Mat& bgr, const LedPanelConfig& config = {});
+std::vector<LedPanel> led_panel_proposals(const HalfResHsv& hsv, const LedPanelConfig& config = {});
 
 }  // namespace workzone

@@ -37,6 +37,16 @@ TextBox box_of(const cv::Rect& r) {
   return box;
 }
 
+/// One line of LED dot-matrix glyphs, prepared to be read as strokes: upscaled to 64 px, then blurred by
+/// about a dot pitch.
+cv::Mat dot_matrix_line(const cv::Mat& bgr) {
+  cv::Mat line;
+  const double scale = std::max(1.0, 64.0 / bgr.rows);
+  cv::resize(bgr, line, cv::Size(), scale, scale, cv::INTER_CUBIC);
+  cv::GaussianBlur(line, line, cv::Size(), std::max(1.0, line.rows / 35.0));
+  return line;
+}
+
 /// Rows [top, bottom) of a digital sign's LED panel: the longest run of rows in the lower part of the crop
 /// whose middle columns are not white face (unlit LEDs or lit dots), with white face right above it.
 std::optional<cv::Range> led_panel_rows(const cv::Mat& bgr) {
@@ -262,11 +272,7 @@ Result<std::optional<SignReading>> SignReader::read_digital_sign(const cv::Mat& 
     if (!text) return tl::unexpected(text.error());
     lines.push_back({box_of(line), std::move(*text)});
   }
-  cv::Mat digits = bgr(panel).clone();
-  const double scale = std::max(1.0, 64.0 / digits.rows);
-  cv::resize(digits, digits, cv::Size(), scale, scale, cv::INTER_CUBIC);
-  cv::GaussianBlur(digits, digits, cv::Size(), std::max(1.0, digits.rows / 35.0));
-  auto digit_text = ocr_.recognizer().recognize(digits);
+  auto digit_text = ocr_.recognizer().recognize(dot_matrix_line(bgr(panel)));
   if (!digit_text) return tl::unexpected(digit_text.error());
   lines.push_back({box_of(panel), std::move(*digit_text)});
   return std::optional<SignReading>(
@@ -279,12 +285,7 @@ Result<std::optional<SignReading>> SignReader::read_led_board(const cv::Mat& bgr
   if (rects.empty() || rects.size() > 3) return std::optional<SignReading>();
   std::vector<TextLine> lines;
   for (const cv::Rect& rect : rects) {
-    // Dot-matrix glyphs are read far better as strokes: upscale, then blur by about a dot pitch.
-    cv::Mat line = bgr(rect).clone();
-    const double scale = std::max(1.0, 64.0 / line.rows);
-    cv::resize(line, line, cv::Size(), scale, scale, cv::INTER_CUBIC);
-    cv::GaussianBlur(line, line, cv::Size(), std::max(1.0, line.rows / 35.0));
-    auto text = ocr_.recognizer().recognize(line);
+    auto text = ocr_.recognizer().recognize(dot_matrix_line(bgr(rect)));
     if (!text) return tl::unexpected(text.error());
     lines.push_back({box_of(rect), std::move(*text)});
   }

@@ -43,9 +43,10 @@ SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image,
     return false;
   };
   // LED boards no detector proposed (dark panels with lit dots) are read as message boards.
+  const HalfResHsv hsv = config_.led_panels || config_.white_signs ? half_res_hsv(image) : HalfResHsv{};
   if (config_.led_panels) {
     int added = 0;
-    for (const LedPanel& panel : led_panel_proposals(image))
+    for (const LedPanel& panel : led_panel_proposals(hsv))
       if (added < 2 && !covered_by(panel.box))
         candidates.push_back({panel.box, panel.digital ? SignKind::kDigitalSign : SignKind::kMessageBoard}),
             ++added;
@@ -54,7 +55,7 @@ SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image,
   // legend can make a limit.
   if (config_.white_signs) {
     int added = 0;
-    for (const cv::Rect2f& box : white_sign_proposals(image))
+    for (const cv::Rect2f& box : white_sign_proposals(hsv))
       if (added < 2 && !covered_by(box)) candidates.push_back({box, SignKind::kStaticSign}), ++added;
   }
   // Text regions found by the full-frame pass join the candidates wherever nothing else covers them.

@@ -7,27 +7,26 @@
 namespace workzone {
 
 std::vector<cv::Rect2f> white_sign_proposals(const cv::Mat& bgr, const WhiteSignConfig& c) {
+  return white_sign_proposals(half_res_hsv(bgr), c);
+}
+
+std::vector<cv::Rect2f> white_sign_proposals(const HalfResHsv& hsv, const WhiteSignConfig& c) {
   std::vector<cv::Rect2f> out;
-  if (bgr.empty() || bgr.channels() != 3) return out;
-  const double scale = bgr.cols > 640 ? 0.5 : 1.0;
-  cv::Mat small, hsv;
-  cv::resize(bgr, small, cv::Size(), scale, scale, cv::INTER_AREA);
-  cv::cvtColor(small, hsv, cv::COLOR_BGR2HSV);
-  std::vector<cv::Mat> ch;
-  cv::split(hsv, ch);
-  const cv::Mat white_px = (ch[2] > 150) & (ch[1] < 60);
+  if (hsv.empty()) return out;
+  const double scale = hsv.scale;
+  const cv::Mat white_px = (hsv.v > 150) & (hsv.s < 60);
   // No closing: it would bridge the one-pixel gap to a white post or a neighbouring sign. The face's border
   // keeps it one component around its text.
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(white_px, labels, stats, centroids, 8, CV_32S);
-  const cv::Rect frame(0, 0, small.cols, small.rows);
+  const cv::Rect frame(0, 0, hsv.cols(), hsv.rows());
   for (int i = 1; i < n; ++i) {
     const cv::Rect r(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
                      stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
     if (r.height < c.min_height_px * scale || r.height > c.max_height_px * scale) continue;
     const double aspect = static_cast<double>(r.height) / r.width;
     if (aspect < c.min_aspect || aspect > c.max_aspect) continue;
-    if (r.x <= 1 || r.y <= 1 || r.br().x >= small.cols - 1 || r.br().y >= small.rows - 1) continue;
+    if (r.x <= 1 || r.y <= 1 || r.br().x >= hsv.cols() - 1 || r.br().y >= hsv.rows() - 1) continue;
     if (stats.at<int>(i, cv::CC_STAT_AREA) < c.min_fill * r.area()) continue;
     const cv::Rect inner(r.x + r.width / 6, r.y + r.height / 8, std::max(1, r.width - r.width / 3),
                          std::max(1, r.height - r.height / 4));
@@ -37,7 +36,7 @@ std::vector<cv::Rect2f> white_sign_proposals(const cv::Mat& bgr, const WhiteSign
     // A digital speed-limit sign is a white face too, with its LED panel dark in the lower half: the LED
     // panel search proposes those, as digital signs.
     const cv::Rect lower(inner.x, r.y + r.height / 2, inner.width, std::max(1, r.height / 2 - r.height / 8));
-    if (cv::countNonZero(ch[2](lower) < 70) > 0.3 * lower.area()) continue;
+    if (cv::countNonZero(hsv.v(lower) < 70) > 0.3 * lower.area()) continue;
     const cv::Rect ring = cv::Rect(r.x - 2, r.y - 2, r.width + 4, r.height + 4) & frame;
     const double ring_white = (cv::countNonZero(white_px(ring)) - cv::countNonZero(white_px(r))) /
                               std::max(1.0, static_cast<double>(ring.area() - r.area()));

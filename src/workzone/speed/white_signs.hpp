@@ -8,6 +8,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "workzone/speed/half_res.hpp"
+
 namespace workzone {
 
 struct WhiteSignConfig {
@@ -23,5 +25,6 @@ struct WhiteSignConfig {
 
 /// White rectangles with dark text, largest first, in native-frame pixels.
 std::vector<cv::Rect2f> white_sign_proposals(const cv::Mat& bgr, const WhiteSignConfig& config = {});
+std::vector<cv::Rect2f> white_sign_proposals(const HalfResHsv& hsv, const WhiteSignConfig& config = {});
 
 }  // namespace workzone
