@@ -55,8 +55,9 @@ TEST(LedPanels, StaticSpeedLimitSignIsNoDigitalSign) {
   EXPECT_GE(frames, 10);
 }
 
-// The cue detector rarely proposes an R2-1 while it is 20-45 px tall (5 of these 29 frames on the encoded
-// drive); the white-sign search proposes it in 11 of them.
+// The cue detector rarely proposes an R2-1 while it is 20-60 px tall (5 of its 29 frames at 20-45 px on the
+// encoded drive); the white-sign search proposes it in more than half of them (19 of 35 measured; 15 while
+// the dark numerals of a 45-60 px sign still made it look like a digital sign's LED panel).
 TEST(WhiteSigns, ProposesSmallSpeedLimitSigns) {
   const Clip clip = render_clip("speed-static", 7, "r2_1", 60);
   ASSERT_FALSE(clip.sign.is_null());
@@ -64,7 +65,7 @@ TEST(WhiteSigns, ProposesSmallSpeedLimitSigns) {
   int frames = 0, found = 0;
   for (std::size_t i = 0; i < clip.frames.size(); ++i) {
     const cv::Rect2f truth = truth_box(clip.sign, first + static_cast<std::int64_t>(i));
-    if (truth.height < 20 || truth.height > 45) continue;
+    if (truth.height < 20 || truth.height > 60) continue;
     ++frames;
     for (const cv::Rect2f& box : white_sign_proposals(clip.frames[i]))
       if (box_iou(box, truth) >= 0.3) {
@@ -72,8 +73,25 @@ TEST(WhiteSigns, ProposesSmallSpeedLimitSigns) {
         break;
       }
   }
-  ASSERT_GE(frames, 15);
-  EXPECT_GE(found, frames / 3) << found << " of " << frames << " frames";
+  ASSERT_GE(frames, 30);
+  EXPECT_GE(found, frames / 2) << found << " of " << frames << " frames";
+}
+
+// A pale sky near the horizon is bright and barely saturated (S 50-65 of 255): counted as sign-face white it
+// joins a small R2-1 in front of it into one sky-sized component, and the sign is never proposed.
+TEST(WhiteSigns, SignInFrontOfPaleSkyIsProposed) {
+  cv::Mat frame(540, 960, CV_8UC3, cv::Scalar(229, 208, 180));  // a generated horizon sky: S 55, V 229
+  cv::rectangle(frame, cv::Rect(0, 300, 960, 240), cv::Scalar(60, 140, 60), cv::FILLED);
+  const cv::Rect sign(600, 150, 32, 42);
+  cv::rectangle(frame, sign, cv::Scalar(240, 240, 240), cv::FILLED);
+  cv::rectangle(frame, sign, cv::Scalar(90, 90, 90), 1);  // the thin border blurs into the sky at half size
+  cv::putText(frame, "SPEED", {603, 160}, cv::FONT_HERSHEY_PLAIN, 0.5, cv::Scalar(20, 20, 20), 1);
+  cv::putText(frame, "LIMIT", {604, 169}, cv::FONT_HERSHEY_PLAIN, 0.5, cv::Scalar(20, 20, 20), 1);
+  cv::putText(frame, "55", {604, 186}, cv::FONT_HERSHEY_PLAIN, 1.1, cv::Scalar(20, 20, 20), 2);
+  cv::GaussianBlur(frame, frame, {3, 3}, 0);
+  bool found = false;
+  for (const cv::Rect2f& box : white_sign_proposals(frame)) found |= box_iou(box, cv::Rect2f(sign)) >= 0.5;
+  EXPECT_TRUE(found);
 }
 
 // A dark car seen from behind with its tail lights on is a dark, unsaturated rectangle with bright dots: it

@@ -1,6 +1,6 @@
 #pragma once
-// The half-resolution HSV planes the sign proposal searches (led_panels, white_signs) work on, computed
-// once per frame for both.
+// The half-resolution planes the sign proposal searches (led_panels, white_signs) work on, computed once
+// per frame for both: HSV, the white-face mask and its connected components.
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -9,6 +9,12 @@ namespace workzone {
 struct HalfResHsv {
   double scale = 1.0;  // small pixels per native pixel: 0.5 above 640 px width, else 1
   cv::Mat h, s, v;
+  // Sign-face white: bright and nearly unsaturated. Saturation below 40 of 255: a pale sky near the horizon
+  // is 50-65 and, at 60, joined the small signs in front of it into one component (an R2-1 20-45 px tall on
+  // a generated drive was proposed in 1 of 22 frames; at 40 in 15). The white of 91 of the 95 real R2-1
+  // crops in ../shared/data/sign-crops is below 40 (median 9).
+  cv::Mat white;
+  cv::Mat white_stats;  // connectedComponentsWithStats of `white` (8-connected); row 0 is the background
   bool empty() const { return v.empty(); }
   int rows() const { return v.rows; }
   int cols() const { return v.cols; }
@@ -26,6 +32,9 @@ inline HalfResHsv half_res_hsv(const cv::Mat& bgr) {
   out.h = ch[0];
   out.s = ch[1];
   out.v = ch[2];
+  out.white = (out.v > 150) & (out.s < 40);
+  cv::Mat labels, centroids;
+  cv::connectedComponentsWithStats(out.white, labels, out.white_stats, centroids, 8, CV_32S);
   return out;
 }
 

@@ -11,10 +11,12 @@ namespace {
 /// A digital speed-limit sign too small for its panel to be found as a dark component: while the sign is
 /// 20-40 px tall its lit numerals fill most of the panel, so the unlit part breaks into specks. What stays
 /// visible is the white legend band (SPEED LIMIT) with a dark-and-lit band of about its width right below.
-void digital_sign_faces(const cv::Mat& white, const cv::Mat& lit, const cv::Mat& dark, double scale,
+void digital_sign_faces(const HalfResHsv& hsv, const cv::Mat& lit, const cv::Mat& dark,
                         const LedPanelConfig& c, std::vector<LedPanel>& out) {
-  cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(white, labels, stats, centroids, 8, CV_32S);
+  const cv::Mat& white = hsv.white;
+  const cv::Mat& stats = hsv.white_stats;
+  const double scale = hsv.scale;
+  const int n = stats.rows;
   const cv::Rect frame(0, 0, white.cols, white.rows);
   const cv::Mat panelish = dark | lit;
   const auto s = static_cast<float>(1.0 / scale);
@@ -64,7 +66,7 @@ std::vector<LedPanel> led_panel_proposals(const HalfResHsv& hsv, const LedPanelC
   // is otherwise the best "board" in most frames.
   const cv::Mat red = ((hsv.h < 8) | (hsv.h > 165)) & (hsv.s > 110);
   cv::Mat lit = (v > c.lit_level) & ~red;
-  cv::Mat white = (v > 150) & (hsv.s < 60);
+  const cv::Mat& white = hsv.white;
   // Measured before closing: small dark text on a light face (an R2-1's legend) closes into a solid block
   // too, but its pixels are mostly grey, not black.
   const cv::Mat raw_dark = dark.clone();
@@ -121,7 +123,7 @@ std::vector<LedPanel> led_panel_proposals(const HalfResHsv& hsv, const LedPanelC
     p.box = cv::Rect2f(box.x * s, box.y * s, box.width * s, box.height * s);
     out.push_back(p);
   }
-  digital_sign_faces(white, lit, dark, scale, c, out);
+  digital_sign_faces(hsv, lit, dark, c, out);
   std::sort(out.begin(), out.end(),
             [](const LedPanel& a, const LedPanel& b) { return a.box.area() > b.box.area(); });
   return out;

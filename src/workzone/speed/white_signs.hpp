@@ -17,7 +17,7 @@ struct WhiteSignConfig {
   double max_height_px = 60.0;  // larger signs are proposed by the detector
   double min_aspect = 1.05;     // height / width: an R2-1 is 24 x 30 in (1.25)
   double max_aspect = 1.6;
-  double min_fill = 0.45;  // white / box (the rest is text)
+  double min_fill = 0.35;  // white / box (the rest is text: a 20 px R2-1 is 0.38-0.5 white at half size)
   double min_text = 0.08;  // non-white pixels / inner box: a blank white panel (a truck) has no text
   double max_text = 0.75;
   double max_ring_white = 0.5;  // white just around the box: a face has edges, a facade does not
