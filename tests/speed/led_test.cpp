@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "speed/ocr_models.hpp"
+#include "speed/render_clip.hpp"
 #include "workzone/speed/led_reconstruct.hpp"
 #include "workzone/speed/ocr.hpp"
 #include "workzone/speed/sign_reader.hpp"
@@ -147,6 +148,49 @@ TEST(Led, ReconstructionComparison) {
   std::cout << "LED reconstruction, exact reads of " << trials << " banded 5-frame sequences: single "
             << single << ", median " << median << ", max " << maximum << ", char-vote " << vote << "\n";
   EXPECT_GE(maximum, single);
+}
+
+// A digital sign with white LEDs (generated drive, seed 12): a row of lit white dots looks like face, and a
+// rolling-shutter band leaves some panel rows dark and others lit, so the panel is found across such gaps
+// and the legend lines between blank face rows above it. Single frames, no pooling.
+TEST(Led, WhiteLedDigitalSignLegendAndPanelAreFound) {
+  REQUIRE_MODELS();
+  const Clip clip = render_clip("speed-digital", 12, "digital_sign", 40, 1);
+  ASSERT_FALSE(clip.sign.is_null());
+  auto runtime = InferenceRuntime::create();
+  ASSERT_TRUE(runtime);
+  auto ocr = Ocr::load(*runtime, OcrConfig{});
+  ASSERT_TRUE(ocr) << ocr.error().message;
+  SignReader reader(*ocr, OcrConfig{});
+  const int value = clip.sign["value_mph"].get<int>();
+  const std::int64_t first =
+      clip.sign["last_frame"].get<std::int64_t>() - static_cast<std::int64_t>(clip.frames.size()) + 1;
+  int frames = 0, legends = 0, values = 0, wrong = 0;
+  for (const auto& b : clip.sign["boxes"]) {
+    const std::int64_t k = b[0].get<std::int64_t>() - first;
+    const cv::Rect2f t(b[1].get<float>(), b[2].get<float>(), b[3].get<float>(), b[4].get<float>());
+    if (k < 0 || k >= static_cast<std::int64_t>(clip.frames.size()) || t.height < 45 || t.height > 90)
+      continue;
+    const cv::Mat& frame = clip.frames[static_cast<std::size_t>(k)];
+    // The crop a proposal gives: the face with a margin.
+    const cv::Rect crop =
+        cv::Rect(cv::Rect2f(t.x - 0.1F * t.width, t.y - 0.05F * t.height, 1.2F * t.width, 1.1F * t.height)) &
+        cv::Rect(0, 0, frame.cols, frame.rows);
+    ++frames;
+    auto r = reader.read_digital_sign(frame(crop));
+    ASSERT_TRUE(r) << r.error().message;
+    if (!r->has_value()) continue;
+    const SpeedText& p = (*r)->parsed;
+    legends += p.limit_phrase;
+    if (p.value_mph && *p.value_mph == value)
+      ++values;
+    else if (p.value_mph && *p.value_mph >= 10)
+      ++wrong;
+  }
+  ASSERT_GE(frames, 10);
+  EXPECT_GE(legends, frames / 2) << legends << " legends in " << frames << " frames";
+  EXPECT_GE(values, frames / 2) << values << " correct values in " << frames << " frames";
+  EXPECT_EQ(wrong, 0);
 }
 
 }  // namespace

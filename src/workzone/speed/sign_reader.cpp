@@ -47,38 +47,77 @@ cv::Mat dot_matrix_line(const cv::Mat& bgr) {
   return line;
 }
 
-/// Rows [top, bottom) of a digital sign's LED panel: the longest run of rows in the lower part of the crop
-/// whose middle columns are not white face (unlit LEDs or lit dots), with white face right above it.
-std::optional<cv::Range> led_panel_rows(const cv::Mat& bgr) {
+/// Where a digital sign's text is in a crop: the rows of its LED panel and of the printed legend lines above.
+struct DigitalSignLayout {
+  cv::Range panel;
+  std::vector<cv::Range> legend;  // top to bottom; empty when no face with text stands above the panel
+};
+
+/// Rows are classified by their middle columns: blank face (mostly white), panel (unlit LEDs, dark, and lit
+/// amber dots, saturated) or text (the printed legend: white with strokes that are grey at small sizes).
+/// The panel is the longest run of panel rows in the lower part of the crop, across gaps of a few rows: a
+/// row of lit white LEDs looks like face or text (a rolling-shutter band had split a panel of 27 rows into
+/// runs of 4 and 16, and the legend taken from the shorter panel height was read as "M UMIT"). The legend
+/// lines are the runs of text rows right above it, split by blank rows.
+std::optional<DigitalSignLayout> digital_sign_layout(const cv::Mat& bgr) {
   cv::Mat hsv;
   cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
   const int x0 = bgr.cols / 4, x1 = bgr.cols - bgr.cols / 4;
   if (x1 - x0 < 2 || bgr.rows < 8) return std::nullopt;
-  std::vector<double> face(static_cast<std::size_t>(bgr.rows));
+  enum class Row { kBlank, kText, kPanel };
+  std::vector<Row> row(static_cast<std::size_t>(bgr.rows));
   for (int y = 0; y < bgr.rows; ++y) {
     const auto* p = hsv.ptr<cv::Vec3b>(y);
-    int white = 0;
-    for (int x = x0; x < x1; ++x) white += p[x][2] > 140 && p[x][1] < 70;
-    face[static_cast<std::size_t>(y)] = static_cast<double>(white) / (x1 - x0);
+    int white = 0, led = 0;
+    for (int x = x0; x < x1; ++x) {
+      white += p[x][2] > 140 && p[x][1] < 70;
+      led += p[x][2] < 70 || p[x][1] >= 100;
+    }
+    const double w = static_cast<double>(white) / (x1 - x0), l = static_cast<double>(led) / (x1 - x0);
+    row[static_cast<std::size_t>(y)] = w >= 0.75 ? Row::kBlank : l >= 0.4 ? Row::kPanel : Row::kText;
   }
+  const auto is = [&](int y, Row r) { return row[static_cast<std::size_t>(y)] == r; };
+  const int max_gap = std::max(2, bgr.rows / 12);
   int best_top = -1, best_len = 0;
   for (int y = bgr.rows / 4; y < bgr.rows;) {
-    if (face[static_cast<std::size_t>(y)] > 0.2) {
+    if (!is(y, Row::kPanel)) {
       ++y;
       continue;
     }
-    int e = y;
-    while (e < bgr.rows && face[static_cast<std::size_t>(e)] <= 0.2) ++e;
-    if (e - y > best_len) best_top = y, best_len = e - y;
-    y = e;
+    int e = y + 1, last = y;  // last panel row so far
+    while (e < bgr.rows && e - last <= max_gap) {
+      if (is(e, Row::kPanel)) last = e;
+      ++e;
+    }
+    if (last + 1 - y > best_len) best_top = y, best_len = last + 1 - y;
+    y = last + 1;
   }
   if (best_top < 0 || best_len < bgr.rows / 5) return std::nullopt;
-  // The legend: a band of face rows right above the panel.
+  DigitalSignLayout layout{cv::Range(best_top, best_top + best_len), {}};
+  // Up from the panel: at most two runs of text rows, each ended by blank face rows.
+  const int limit = std::max(0, best_top - 3 * best_len / 2);
+  int y = best_top - 1;
+  std::vector<cv::Range> lines;
+  while (y >= limit && lines.size() < 2) {
+    while (y >= limit && !is(y, Row::kText)) {
+      if (is(y, Row::kPanel) && !lines.empty()) break;  // the sign's top border
+      --y;
+    }
+    if (y < limit || !is(y, Row::kText)) break;
+    const int bottom = y + 1;
+    while (y >= limit && is(y, Row::kText)) --y;
+    // A row or two of text just above the panel is its anti-aliased top edge, not a line of the legend.
+    if (bottom - (y + 1) >= std::max(2, best_len / 6)) lines.insert(lines.begin(), cv::Range(y + 1, bottom));
+  }
   int face_rows = 0;
-  for (int y = std::max(0, best_top - best_len); y < best_top; ++y)
-    face_rows += face[static_cast<std::size_t>(y)] > 0.3;
+  for (const auto& l : lines) face_rows += l.size();
   if (face_rows < best_len / 4) return std::nullopt;
-  return cv::Range(best_top, best_top + best_len);
+  // Two lines merged into one run (no blank row between them at this size) are split in the middle.
+  if (lines.size() == 1 && lines[0].size() >= best_len / 2 && lines[0].size() >= 4)
+    lines = {cv::Range(lines[0].start, lines[0].start + lines[0].size() / 2),
+             cv::Range(lines[0].start + lines[0].size() / 2, lines[0].end)};
+  layout.legend = std::move(lines);
+  return layout;
 }
 
 /// Lit text lines of a dark LED board, inside its panel: runs of rows holding lit dots once a vertical
@@ -256,18 +295,18 @@ Result<SignReading> SignReader::read_crop(const cv::Mat& bgr, SignKind kind, Sig
 
 Result<std::optional<SignReading>> SignReader::read_digital_sign(const cv::Mat& bgr) {
   if (bgr.empty()) return fail("empty sign crop");
-  const auto rows = led_panel_rows(bgr);
-  if (!rows) return std::optional<SignReading>();
+  const auto layout = digital_sign_layout(bgr);
+  if (!layout) return std::optional<SignReading>();
   const cv::Rect all(0, 0, bgr.cols, bgr.rows);
-  const int ph = rows->size();
-  // SPEED LIMIT stands on two lines within about one panel height above the panel.
-  const int lh = std::max(2, (ph + ph / 8) / 2);
-  const cv::Rect upper = cv::Rect(bgr.cols / 12, rows->start - 2 * lh, bgr.cols - bgr.cols / 6, lh) & all;
-  const cv::Rect lower = cv::Rect(bgr.cols / 12, rows->start - lh, bgr.cols - bgr.cols / 6, lh) & all;
-  const cv::Rect panel = cv::Rect(bgr.cols / 12, rows->start, bgr.cols - bgr.cols / 6, ph) & all;
-  if (upper.height < 2 || lower.height < 2 || panel.height < 2) return std::optional<SignReading>();
+  const int x0 = bgr.cols / 12, width = bgr.cols - bgr.cols / 6;
+  const cv::Rect panel = cv::Rect(x0, layout->panel.start, width, layout->panel.size()) & all;
+  if (panel.height < 2) return std::optional<SignReading>();
   std::vector<TextLine> lines;
-  for (const cv::Rect& line : {upper, lower}) {
+  for (const cv::Range& r : layout->legend) {
+    // A margin of face around the strokes, as the recogniser was trained on.
+    const int pad = std::max(1, r.size() / 4);
+    const cv::Rect line = cv::Rect(x0, r.start - pad, width, r.size() + 2 * pad) & all;
+    if (line.height < 3) continue;
     auto text = ocr_.recognizer().recognize(bgr(line));
     if (!text) return tl::unexpected(text.error());
     lines.push_back({box_of(line), std::move(*text)});

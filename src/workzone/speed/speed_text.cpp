@@ -131,6 +131,7 @@ constexpr std::array kKeywords{
     Keyword{"LIMIT", kLimit},
     Keyword{"LUMIT", kLimit},  // the I of a small LIMIT legend read as U
     Keyword{"UMIT", kLimit},   // its L read as U (and its I lost): no other word looks like either
+    Keyword{"LMIT", kLimit},   // its I lost (a dot-pitch blur of the legend of a digital sign 40-50 px tall)
     Keyword{"AHEAD", kAhead},
     Keyword{"MILES", kDistance},
     Keyword{"NIGHT", kNight},
