@@ -119,6 +119,20 @@ TEST(SpeedReader, AsyncDeliversReadingsForSubmittedFrames) {
                              [](const SpeedReading& a, const SpeedReading& b) { return a.frame < b.frame; }));
 }
 
+TEST(SpeedStage, AReadingWithAValueIsNotDisplacedByALegendAlone) {
+  const TextContext digital{SignColour::kWhite, SignKind::kDigitalSign, false};
+  const SpeedText limit_65 = parse_speed_text("SPEED LIMIT 65", digital);
+  const SpeedText legend = parse_speed_text("SPEED LIMIT", digital);
+  ASSERT_EQ(limit_65.value_mph, 65);
+  ASSERT_FALSE(legend.value_mph);
+  EXPECT_FALSE(replaces_reading(limit_65, 0.92F, legend, 0.99F));
+  EXPECT_TRUE(replaces_reading(legend, 0.99F, limit_65, 0.5F));
+  // Both with a value, or both without: the more confident one.
+  EXPECT_TRUE(replaces_reading(limit_65, 0.5F, parse_speed_text("SPEED LIMIT 55", digital), 0.9F));
+  EXPECT_FALSE(replaces_reading(limit_65, 0.9F, parse_speed_text("SPEED LIMIT 55", digital), 0.5F));
+  EXPECT_TRUE(replaces_reading(legend, 0.5F, parse_speed_text("LIMIT", digital), 0.9F));
+}
+
 TEST(SpeedStage, ConfirmsAStaticSignAndScoresIt) {
   REQUIRE_MODELS();
   const Clip clip = render_clip("speed-static", 5, "r2_1", 45);

@@ -34,6 +34,13 @@ SpeedColumns speed_columns(const SpeedLimitState& s) {
   return c;
 }
 
+bool replaces_reading(const SpeedText& kept, float kept_confidence, const SpeedText& other,
+                      float other_confidence) {
+  const bool kept_value = kept.value_mph.has_value(), other_value = other.value_mph.has_value();
+  if (kept_value != other_value) return other_value;
+  return other_confidence > kept_confidence;
+}
+
 SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image, ZoneState zone) {
   std::vector<SpeedCandidate> candidates = speed_candidates(p.detections, image);
   const auto covered_by = [&](const cv::Rect2f& box) {
@@ -100,7 +107,9 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
     obs.push_back({candidates[i].box, candidates[i].kind, std::nullopt, 0.0F});
   }
   const auto attach = [&](std::size_t i, const SpeedReading& r) {
-    if (obs[i].reading && obs[i].confidence >= r.reading.confidence) return;
+    if (obs[i].reading &&
+        !replaces_reading(*obs[i].reading, obs[i].confidence, r.reading.parsed, r.reading.confidence))
+      return;
     obs[i].reading = r.reading.parsed;
     obs[i].confidence = r.reading.confidence;
   };
