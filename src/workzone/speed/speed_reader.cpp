@@ -16,8 +16,6 @@
 namespace workzone {
 namespace {
 
-bool is_led(SignKind kind) { return kind == SignKind::kDigitalSign || kind == SignKind::kMessageBoard; }
-
 /// The candidate box grown by a small margin (detector boxes hug the sign face, and DB detection needs a
 /// little background around the outer text lines), clipped to the frame.
 cv::Rect crop_rect(const cv::Rect2f& box, cv::Size frame) {
@@ -260,47 +258,40 @@ void SpeedReader::submit(std::int64_t frame, double time_sec, const cv::Mat& nat
   worker_->wake.notify_all();
 }
 
+Result<SignReading> SpeedReader::read_candidate(cv::Mat image, SignKind kind) {
+  if (is_led(kind)) {
+    auto lines =
+        kind == SignKind::kDigitalSign ? reader_->read_digital_sign(image) : reader_->read_led_board(image);
+    if (!lines) return tl::unexpected(lines.error());
+    if (*lines) return std::move(**lines);
+    // Dot-matrix glyphs are read far better as strokes: upscale, then blur by about a dot pitch.
+    const double scale = std::max(1.0, 128.0 / image.rows);
+    cv::resize(image, image, cv::Size(), scale, scale, cv::INTER_CUBIC);
+    cv::GaussianBlur(image, image, cv::Size(), std::max(1.0, image.rows / 70.0));
+  }
+  Result<SignReading> r = reader_->read_crop(image, kind);
+  if (!r || kind != SignKind::kDigitalSign || r->parsed.value_mph) return r;
+  // The LED numerals sit in the lower panel; the detector often finds only the printed legend, so the
+  // panel is recognised as one line, like the numeral retry of an R2-1.
+  const cv::Rect panel(cvRound(image.cols * 0.1), cvRound(image.rows * 0.52), cvRound(image.cols * 0.8),
+                       cvRound(image.rows * 0.42));
+  auto digits = reader_->read_crop(image(panel & cv::Rect(0, 0, image.cols, image.rows)), kind);
+  if (!digits || !digits->parsed.value_mph) return r;
+  const std::string text = r->text + " " + digits->text;
+  SignReading merged = *r;
+  merged.text = text;
+  merged.parsed = parse_speed_text(text, {r->colour, kind, false});
+  merged.confidence = std::min(r->confidence > 0 ? r->confidence : 1.0F, digits->confidence);
+  return merged;
+}
+
 void SpeedReader::run_job(Job& job, std::vector<SpeedReading>& out, SpeedReaderStats& stats) {
   const auto t0 = std::chrono::steady_clock::now();
   if (!job.items.empty()) ++stats.passes;
   for (auto& item : job.items) {
     cv::Mat image = item.crops.back();
     if (item.crops.size() > 1) image = pool_crops(align_crops(item.crops), LedPooling::kMax);
-    Result<SignReading> r = fail("not read");
-    bool structured = false;
-    if (is_led(item.kind)) {
-      auto d = item.kind == SignKind::kDigitalSign ? reader_->read_digital_sign(image)
-                                                   : reader_->read_led_board(image);
-      if (!d) {
-        r = tl::unexpected(d.error());
-        structured = true;
-      } else if (*d) {
-        r = std::move(**d);
-        structured = true;
-      }
-    }
-    if (!structured && is_led(item.kind)) {
-      // Dot-matrix glyphs are read far better as strokes: upscale, then blur by about a dot pitch.
-      const double scale = std::max(1.0, 128.0 / image.rows);
-      cv::resize(image, image, cv::Size(), scale, scale, cv::INTER_CUBIC);
-      cv::GaussianBlur(image, image, cv::Size(), std::max(1.0, image.rows / 70.0));
-    }
-    if (!structured) r = reader_->read_crop(image, item.kind);
-    if (!structured && r && item.kind == SignKind::kDigitalSign && !r->parsed.value_mph) {
-      // The LED numerals sit in the lower panel; the detector often finds only the printed legend, so the
-      // panel is recognised as one line, like the numeral retry of an R2-1.
-      const cv::Rect panel(cvRound(image.cols * 0.1), cvRound(image.rows * 0.52), cvRound(image.cols * 0.8),
-                           cvRound(image.rows * 0.42));
-      auto digits = reader_->read_crop(image(panel & cv::Rect(0, 0, image.cols, image.rows)), item.kind);
-      if (digits && digits->parsed.value_mph) {
-        const std::string text = r->text + " " + digits->text;
-        SignReading merged = *r;
-        merged.text = text;
-        merged.parsed = parse_speed_text(text, {r->colour, item.kind, false});
-        merged.confidence = std::min(r->confidence > 0 ? r->confidence : 1.0F, digits->confidence);
-        r = std::move(merged);
-      }
-    }
+    Result<SignReading> r = read_candidate(std::move(image), item.kind);
     ++stats.crops_read;
     if (!r) {
       ++stats.errors;

@@ -87,6 +87,9 @@ class SpeedReader {
  private:
   SpeedReader(const SpeedConfig& config, SpeedReaderMode mode, std::unique_ptr<Ocr> ocr);
   void run_job(Job& job, std::vector<SpeedReading>& out, SpeedReaderStats& stats);
+  /// One candidate crop (pooled for LED kinds): LED text by its line reader, anything else (and LED crops
+  /// in which no panel or lit lines were found) by text detection and recognition.
+  Result<SignReading> read_candidate(cv::Mat image, SignKind kind);
 
   SpeedConfig config_;
   SpeedReaderMode mode_;

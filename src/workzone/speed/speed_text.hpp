@@ -19,6 +19,11 @@ enum class SignKind {
   kMessageBoard,  // PCMS; phases are fused over time
 };
 
+/// Lit LED dots on a dark panel: flicker and banding apply, and the line readers for LED text.
+constexpr bool is_led(SignKind kind) {
+  return kind == SignKind::kDigitalSign || kind == SignKind::kMessageBoard;
+}
+
 enum class ReadingClass { kNone, kRegulatory, kPending, kConditional, kAdvisory, kZoneCue, kValueOnly };
 enum class ZoneCue { kNone, kRoadWorkAhead, kEndRoadWork, kLaneClosed, kFlaggerAhead, kWorkZone };
 
