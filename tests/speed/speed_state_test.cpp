@@ -131,6 +131,24 @@ TEST(SignTracker, MessageBoardPhasesVote) {
   EXPECT_EQ(all.back().source, LimitSource::kMessageBoard);
 }
 
+// A track started by text of unknown type (the full-frame pass found the board's text) that then is seen as
+// a board votes like one.
+TEST(SignTracker, SignOfUnknownTypeSeenAsABoardIsABoard) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  tracker.update(0, {obs(300, SignKind::kStaticSign)});
+  std::vector<SignDecision> all;
+  const char* phases[] = {"25 MPH", "25 MPH", "SPEED LIMIT", "25 MPH"};
+  for (int f = 1; f <= 4; ++f) {
+    auto d = tracker.update(f, {obs(300, SignKind::kMessageBoard,
+                                    text(phases[f - 1], SignColour::kDark, SignKind::kMessageBoard), 0.8F)});
+    all.insert(all.end(), d.begin(), d.end());
+  }
+  ASSERT_EQ(all.size(), 1U);
+  EXPECT_EQ(all[0].value_mph, 25);
+  EXPECT_EQ(all[0].cls, ReadingClass::kRegulatory);
+  EXPECT_EQ(all[0].source, LimitSource::kMessageBoard);
+}
+
 TEST(SignTracker, BoardWithAdvisoryPhaseIsNotALimit) {
   SignTracker tracker(SpeedConfirmConfig{});
   std::vector<SignDecision> all;

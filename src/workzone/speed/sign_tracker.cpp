@@ -14,8 +14,6 @@ double centre_distance(const cv::Rect2f& a, const cv::Rect2f& b) {
   return cv::norm(ca - cb) / std::max(1.0F, std::max(a.width, a.height));
 }
 
-bool is_led(SignKind kind) { return kind == SignKind::kDigitalSign || kind == SignKind::kMessageBoard; }
-
 LimitSource source_of(SignKind kind) {
   if (kind == SignKind::kMessageBoard) return LimitSource::kMessageBoard;
   if (kind == SignKind::kDigitalSign) return LimitSource::kDigitalSign;
@@ -86,6 +84,10 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     // The same holds for a white sign of unknown type (white_signs.hpp): its face was seen before its panel.
     if ((t.kind == SignKind::kR2_1 || t.kind == SignKind::kStaticSign) && obs.kind == SignKind::kDigitalSign)
       t.kind = SignKind::kDigitalSign;
+    // Text found on a board by the full-frame pass starts a track of unknown type that can outlive the
+    // board's own track; seen as a board, it is one (its "25 MPH" phases had counted for nothing).
+    if (t.kind == SignKind::kStaticSign && obs.kind == SignKind::kMessageBoard)
+      t.kind = SignKind::kMessageBoard;
     // An LED face proposed now as a digital sign, now as a board takes the kind it was seen as most often.
     t.digital_frames += obs.kind == SignKind::kDigitalSign;
     t.board_frames += obs.kind == SignKind::kMessageBoard;
