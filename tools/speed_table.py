@@ -5,13 +5,17 @@
 
 Per scenario and sign kind: signs, read (the correct regulatory value confirmed on that sign), confirmations,
 correct ones, precision, recall; then wrong regulatory values, advisory plaques reported as limits, limits
-matching no sign, message-board passes read / total and the median time from the first legible frame to
+matching no sign, message-board passes read / total (and among the passes that show both phases for at
+least MIN_PHASE_FRAMES legible frames: the generated boards alternate phases every 1.5 s, so some passes
+show their value only while too small to read) and the median time from the first legible frame to
 confirmation.
 """
 import argparse
 import json
 import os
 import statistics
+
+MIN_PHASE_FRAMES = 3
 
 
 def main():
@@ -26,6 +30,7 @@ def main():
         wrong = adv = unmatched = 0
         lat = []
         board_read = board_total = 0
+        readable_read = readable_total = 0
         runs = 0
         for seed in a.seeds.split():
             path = os.path.join(a.out, sc, seed, "eval", "speed_metrics.json")
@@ -33,6 +38,8 @@ def main():
                 continue
             runs += 1
             m = json.load(open(path))
+            truth_path = os.path.join(a.out, sc, seed, "speed_truth.json")
+            truth = {s["id"]: s for s in json.load(open(truth_path))["signs"]} if os.path.exists(truth_path) else {}
             wrong += m["wrong_value"]
             adv += m["advisory_as_limit"]
             unmatched += m["unmatched_limits"]
@@ -46,6 +53,10 @@ def main():
                 if s["kind"] == "message_board":
                     board_total += 1
                     board_read += 1 if s.get("read") else 0
+                    phases = truth.get(s["id"], {}).get("legible_phase_frames")
+                    if phases and min(phases) >= MIN_PHASE_FRAMES:
+                        readable_total += 1
+                        readable_read += 1 if s.get("read") else 0
                 if "seconds_to_confirm" in s:
                     lat.append(s["seconds_to_confirm"])
         allc = [sum(c[i] for c in kinds.values()) for i in range(4)]
@@ -62,14 +73,17 @@ def main():
         print(f"\n- wrong regulatory values: {wrong}")
         print(f"- advisory plaques reported as limits: {adv}")
         print(f"- limits matching no sign: {unmatched}")
-        print(f"- message-board passes read: {board_read}/{board_total}")
+        print(f"- message-board passes read: {board_read}/{board_total} "
+              f"(showing both phases while legible: {readable_read}/{readable_total})")
         print(f"- median time first legible -> confirmed: {med:.2f} s (n = {len(lat)})\n")
-        t = totals.setdefault("x", [0, 0, 0, 0, 0, 0])
+        t = totals.setdefault("x", [0, 0, 0, 0, 0, 0, 0])
         t[0] += wrong; t[1] += adv; t[2] += unmatched; t[3] += board_read; t[4] += board_total
+        t[5] += readable_read; t[6] += readable_total
     if totals:
         t = totals["x"]
         print(f"## overall\n\n- wrong regulatory values: {t[0]}\n- advisory as limit: {t[1]}\n"
-              f"- limits matching no sign: {t[2]}\n- message-board passes read: {t[3]}/{t[4]}\n")
+              f"- limits matching no sign: {t[2]}\n- message-board passes read: {t[3]}/{t[4]} "
+              f"(showing both phases while legible: {t[5]}/{t[6]})\n")
 
 
 if __name__ == "__main__":

@@ -129,6 +129,26 @@ TEST(SpeedSynth, MessageBoardAlternatesPhases) {
   EXPECT_DOUBLE_EQ(board->phase_s, 1.5);
 }
 
+// The truth counts each board's legible frames per phase, as rendered: every legible frame in one of them.
+TEST(SpeedSynth, BoardTruthCountsLegibleFramesPerPhase) {
+  const Scenario s = preset("speed-board", 11);
+  const auto truth = speed_truth_json(s, Camera::for_size(960, 540), 30.0);
+  int boards = 0, one_phase_only = 0;
+  for (const auto& sign : truth["signs"]) {
+    if (sign["kind"] != "message_board") continue;
+    ++boards;
+    const auto& phases = sign["legible_phase_frames"];
+    ASSERT_EQ(phases.size(), 2U);
+    const auto a = phases[0].get<std::int64_t>(), b = phases[1].get<std::int64_t>();
+    EXPECT_EQ(a + b,
+              sign["last_frame"].get<std::int64_t>() - sign["first_legible_frame"].get<std::int64_t>() + 1);
+    one_phase_only += a == 0 || b == 0;
+  }
+  EXPECT_EQ(boards, 4);
+  // The third board of this drive shows only SPEED LIMIT while it is legible (1.3 s of a 3 s cycle).
+  EXPECT_EQ(one_phase_only, 1);
+}
+
 TEST(SpeedSynth, DegradedPresetRendersDegradationAndValidatesRanges) {
   bool any = false;
   for (std::uint32_t seed = 1; seed <= 10; ++seed) {

@@ -475,7 +475,7 @@ void draw_message_board(cv::Mat& img, const DrawContext& ctx, const Billboard& b
   rect(img, b, -0.08, 0.85, 0.08, y0, trailer);
   rect(img, b, -hw, y0, hw, y1, cv::Scalar(40, 40, 40));
   rect(img, b, -hw + 0.06, y0 + 0.06, hw - 0.06, y1 - 0.06, kBlack);
-  const bool second = !o.text_b.empty() && std::fmod(ctx.t + o.z * 0.01, 2.0 * o.phase_s) >= o.phase_s;
+  const bool second = board_shows_second_phase(o, ctx.t);
   const auto lines = lines_of(second ? o.text_b : o.text);
   const double pitch = 0.066;  // 7 rows = 0.46 m: the MUTCD minimum 18" character height
   // Rolling shutter: in half the frames a band of glyph rows is caught in the LEDs' off phase; the band

@@ -6,6 +6,7 @@
 //
 // The object model is open on purpose: a new device (e.g. a speed-limit sign) is one ObjectKind value, one
 // entry in the kind table (render.cpp) and placements in build_scenario; its trace class is per object.
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -70,6 +71,12 @@ struct SceneObject {
 
   double z_at(double t) const { return z + speed_mps * t; }
 };
+
+/// Whether a two-phase message board shows its second phase (text_b) at time t. Boards along a drive are
+/// out of step with each other (the offset follows their position).
+inline bool board_shows_second_phase(const SceneObject& o, double t) {
+  return !o.text_b.empty() && std::fmod(t + o.z * 0.01, 2.0 * o.phase_s) >= o.phase_s;
+}
 
 /// One work zone, laid out from `start_m` (the first taper device). Lengths in metres along the route.
 struct ZoneSpec {

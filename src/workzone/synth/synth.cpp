@@ -218,6 +218,9 @@ json speed_truth_json(const Scenario& scenario, const Camera& camera, double fps
     if (o.kind == ObjectKind::kMessageBoard) char_m = 0.46, kind = "message_board";
     json boxes = json::array();
     std::int64_t first = -1, last = -1, legible = -1;
+    // A two-phase board's legible frames per phase: a pass whose value phase is only shown while the board is
+    // too small to read cannot be read by anyone (the evaluation reports those passes apart).
+    std::int64_t legible_phase[2] = {0, 0};
     for (std::int64_t k = 0; k < n; ++k) {
       const double t = static_cast<double>(k) / fps;
       const double z = camera_z_at(scenario, t);
@@ -229,6 +232,7 @@ json speed_truth_json(const Scenario& scenario, const Camera& camera, double fps
       last = k;
       const auto b = billboard(camera, o, z, t);
       if (legible < 0 && b && char_m * b->s >= min_px) legible = k;
+      if (legible >= 0) ++legible_phase[board_shows_second_phase(o, t) ? 1 : 0];
       const auto r1 = [](double v) { return std::round(v * 10.0) / 10.0; };
       boxes.push_back({k, r1(vis.x), r1(vis.y), r1(vis.width), r1(vis.height)});
     }
@@ -242,7 +246,10 @@ json speed_truth_json(const Scenario& scenario, const Camera& camera, double fps
               {"last_frame", last},
               {"first_legible_frame", legible},
               {"boxes", std::move(boxes)}};
-    if (!o.text_b.empty()) j["text_b"] = o.text_b;
+    if (!o.text_b.empty()) {
+      j["text_b"] = o.text_b;
+      j["legible_phase_frames"] = {legible_phase[0], legible_phase[1]};
+    }
     if (o.kind == ObjectKind::kSpeedLimitSign) {
       j["work_zone_plaque"] = (o.variant & 1U) != 0;
       j["fines_double_plaque"] = (o.variant & 2U) != 0;
