@@ -94,6 +94,23 @@ TEST(WhiteSigns, SignInFrontOfPaleSkyIsProposed) {
   EXPECT_TRUE(found);
 }
 
+// At night a face lit by headlights is the brightest thing around but well below daylight white (V 165-180
+// on a generated night drive); "white" is relative to the frame's brightest percent.
+TEST(WhiteSigns, HeadlitSignAtNightIsProposed) {
+  cv::Mat frame(540, 960, CV_8UC3, cv::Scalar(40, 25, 20));  // night sky and scenery
+  cv::rectangle(frame, cv::Rect(0, 300, 960, 240), cv::Scalar(25, 30, 25), cv::FILLED);
+  const cv::Rect sign(600, 150, 32, 42);
+  cv::rectangle(frame, sign, cv::Scalar(150, 152, 150), cv::FILLED);
+  cv::rectangle(frame, sign, cv::Scalar(20, 20, 20), 1);
+  cv::putText(frame, "SPEED", {603, 160}, cv::FONT_HERSHEY_PLAIN, 0.5, cv::Scalar(20, 20, 20), 1);
+  cv::putText(frame, "LIMIT", {604, 169}, cv::FONT_HERSHEY_PLAIN, 0.5, cv::Scalar(20, 20, 20), 1);
+  cv::putText(frame, "45", {604, 186}, cv::FONT_HERSHEY_PLAIN, 1.1, cv::Scalar(20, 20, 20), 2);
+  cv::GaussianBlur(frame, frame, {3, 3}, 0);
+  bool found = false;
+  for (const cv::Rect2f& box : white_sign_proposals(frame)) found |= box_iou(box, cv::Rect2f(sign)) >= 0.5;
+  EXPECT_TRUE(found);
+}
+
 // A dark car seen from behind with its tail lights on is a dark, unsaturated rectangle with bright dots: it
 // must not become a message-board candidate (it sat in front of the camera for whole drives, read as a
 // board in every OCR pass).
