@@ -77,38 +77,38 @@ TEST(WhiteSigns, ProposesSmallSpeedLimitSigns) {
   EXPECT_GE(found, frames / 2) << found << " of " << frames << " frames";
 }
 
-// A pale sky near the horizon is bright and barely saturated (S 50-65 of 255): counted as sign-face white it
-// joins a small R2-1 in front of it into one sky-sized component, and the sign is never proposed.
-TEST(WhiteSigns, SignInFrontOfPaleSkyIsProposed) {
-  cv::Mat frame(540, 960, CV_8UC3, cv::Scalar(229, 208, 180));  // a generated horizon sky: S 55, V 229
-  cv::rectangle(frame, cv::Rect(0, 300, 960, 240), cv::Scalar(60, 140, 60), cv::FILLED);
+// A small R2-1 (32 x 42 px) drawn over a sky and a ground colour, lens-blurred; whether the white-sign search
+// proposes it.
+bool small_sign_proposed(const cv::Scalar& sky, const cv::Scalar& ground, const cv::Scalar& face,
+                         const cv::Scalar& border) {
+  cv::Mat frame(540, 960, CV_8UC3, sky);
+  cv::rectangle(frame, cv::Rect(0, 300, 960, 240), ground, cv::FILLED);
   const cv::Rect sign(600, 150, 32, 42);
-  cv::rectangle(frame, sign, cv::Scalar(240, 240, 240), cv::FILLED);
-  cv::rectangle(frame, sign, cv::Scalar(90, 90, 90), 1);  // the thin border blurs into the sky at half size
-  cv::putText(frame, "SPEED", {603, 160}, cv::FONT_HERSHEY_PLAIN, 0.5, cv::Scalar(20, 20, 20), 1);
-  cv::putText(frame, "LIMIT", {604, 169}, cv::FONT_HERSHEY_PLAIN, 0.5, cv::Scalar(20, 20, 20), 1);
-  cv::putText(frame, "55", {604, 186}, cv::FONT_HERSHEY_PLAIN, 1.1, cv::Scalar(20, 20, 20), 2);
+  cv::rectangle(frame, sign, face, cv::FILLED);
+  cv::rectangle(frame, sign, border, 1);
+  const cv::Scalar ink(20, 20, 20);
+  cv::putText(frame, "SPEED", {603, 160}, cv::FONT_HERSHEY_PLAIN, 0.5, ink, 1);
+  cv::putText(frame, "LIMIT", {604, 169}, cv::FONT_HERSHEY_PLAIN, 0.5, ink, 1);
+  cv::putText(frame, "55", {604, 186}, cv::FONT_HERSHEY_PLAIN, 1.1, ink, 2);
   cv::GaussianBlur(frame, frame, {3, 3}, 0);
-  bool found = false;
-  for (const cv::Rect2f& box : white_sign_proposals(frame)) found |= box_iou(box, cv::Rect2f(sign)) >= 0.5;
-  EXPECT_TRUE(found);
+  for (const cv::Rect2f& box : white_sign_proposals(frame))
+    if (box_iou(box, cv::Rect2f(sign)) >= 0.5) return true;
+  return false;
+}
+
+// A pale sky near the horizon is bright and barely saturated (S 50-65 of 255): counted as sign-face white it
+// joins a small R2-1 in front of it into one sky-sized component, and the sign is never proposed. The
+// sign's thin grey border blurs into the sky at half size.
+TEST(WhiteSigns, SignInFrontOfPaleSkyIsProposed) {
+  EXPECT_TRUE(small_sign_proposed(cv::Scalar(229, 208, 180), cv::Scalar(60, 140, 60),  // sky S 55, V 229
+                                  cv::Scalar(240, 240, 240), cv::Scalar(90, 90, 90)));
 }
 
 // At night a face lit by headlights is the brightest thing around but well below daylight white (V 165-180
 // on a generated night drive); "white" is relative to the frame's brightest percent.
 TEST(WhiteSigns, HeadlitSignAtNightIsProposed) {
-  cv::Mat frame(540, 960, CV_8UC3, cv::Scalar(40, 25, 20));  // night sky and scenery
-  cv::rectangle(frame, cv::Rect(0, 300, 960, 240), cv::Scalar(25, 30, 25), cv::FILLED);
-  const cv::Rect sign(600, 150, 32, 42);
-  cv::rectangle(frame, sign, cv::Scalar(150, 152, 150), cv::FILLED);
-  cv::rectangle(frame, sign, cv::Scalar(20, 20, 20), 1);
-  cv::putText(frame, "SPEED", {603, 160}, cv::FONT_HERSHEY_PLAIN, 0.5, cv::Scalar(20, 20, 20), 1);
-  cv::putText(frame, "LIMIT", {604, 169}, cv::FONT_HERSHEY_PLAIN, 0.5, cv::Scalar(20, 20, 20), 1);
-  cv::putText(frame, "45", {604, 186}, cv::FONT_HERSHEY_PLAIN, 1.1, cv::Scalar(20, 20, 20), 2);
-  cv::GaussianBlur(frame, frame, {3, 3}, 0);
-  bool found = false;
-  for (const cv::Rect2f& box : white_sign_proposals(frame)) found |= box_iou(box, cv::Rect2f(sign)) >= 0.5;
-  EXPECT_TRUE(found);
+  EXPECT_TRUE(small_sign_proposed(cv::Scalar(40, 25, 20), cv::Scalar(25, 30, 25), cv::Scalar(150, 152, 150),
+                                  cv::Scalar(20, 20, 20)));
 }
 
 // A dark car seen from behind with its tail lights on is a dark, unsaturated rectangle with bright dots: it
