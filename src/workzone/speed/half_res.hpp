@@ -13,8 +13,8 @@ struct HalfResHsv {
   cv::Mat h, s, v;
   // Sign-face white: bright and nearly unsaturated. Saturation below 40 of 255: a pale sky near the horizon
   // is 50-65 and, at 60, joined the small signs in front of it into one component (an R2-1 20-45 px tall on
-  // a generated drive was proposed in 1 of 22 frames; at 40 in 15). The white of 91 of the 95 real R2-1
-  // crops in ../shared/data/sign-crops is below 40 (median 9).
+  // a generated drive was proposed in 1 of 22 frames; at 40 in 15). The white of 92 of the 95 real R2-1
+  // crops in ../shared/data/sign-crops is below 40 (median saturation of their brightest 40%: 9).
   cv::Mat white;
   int white_level = 150;  // the V above which `white` counts a pixel
   cv::Mat white_stats;    // connectedComponentsWithStats of `white` (8-connected); row 0 is the background
