@@ -16,26 +16,38 @@ cv::Rect2f truth_box(const nlohmann::json& sign, std::int64_t frame) {
   return {};
 }
 
+/// Of the frames of `clip` in which its sign is min_h-max_h px tall, how many `proposes(frame, truth box)`.
+struct FrameCount {
+  int frames = 0;
+  int found = 0;
+};
+
+template <typename Proposes>
+FrameCount frames_proposed(const Clip& clip, int max_frames, float min_h, float max_h, Proposes proposes) {
+  FrameCount n;
+  const std::int64_t first = clip.sign["last_frame"].get<std::int64_t>() - (max_frames - 1);
+  for (std::size_t i = 0; i < clip.frames.size(); ++i) {
+    const cv::Rect2f truth = truth_box(clip.sign, first + static_cast<std::int64_t>(i));
+    if (truth.height < min_h || truth.height > max_h) continue;
+    ++n.frames;
+    n.found += proposes(clip.frames[i], truth) ? 1 : 0;
+  }
+  return n;
+}
+
 // While a digital sign is 40-70 px tall, the frames in which it is legible, its lit numerals fill most of
 // the panel and the dark-panel search finds it in half the frames (7 of 14 here); the legend-over-panel
 // search proposes it in most of them. Below ~35 px neither finds it reliably (not asserted).
 TEST(LedPanels, ProposesLegibleDigitalSignsInMostFrames) {
   const Clip clip = render_clip("speed-digital", 7, "digital_sign", 60);
   ASSERT_FALSE(clip.sign.is_null());
-  const std::int64_t first = clip.sign["last_frame"].get<std::int64_t>() - 59;
-  int frames = 0, found = 0;
-  for (std::size_t i = 0; i < clip.frames.size(); ++i) {
-    const cv::Rect2f truth = truth_box(clip.sign, first + static_cast<std::int64_t>(i));
-    if (truth.height < 40 || truth.height > 70) continue;
-    ++frames;
-    for (const LedPanel& p : led_panel_proposals(clip.frames[i]))
-      if (p.digital && box_iou(p.box, truth) >= 0.3) {
-        ++found;
-        break;
-      }
-  }
-  ASSERT_GE(frames, 8);
-  EXPECT_GE(found, frames * 3 / 4) << found << " of " << frames << " frames";
+  const FrameCount n = frames_proposed(clip, 60, 40, 70, [](const cv::Mat& frame, const cv::Rect2f& truth) {
+    for (const LedPanel& p : led_panel_proposals(frame))
+      if (p.digital && box_iou(p.box, truth) >= 0.3) return true;
+    return false;
+  });
+  ASSERT_GE(n.frames, 8);
+  EXPECT_GE(n.found, n.frames * 3 / 4) << n.found << " of " << n.frames << " frames";
 }
 
 // An R2-1 is a white SPEED LIMIT band over black numerals on white: the legend-over-panel search must not
@@ -61,20 +73,13 @@ TEST(LedPanels, StaticSpeedLimitSignIsNoDigitalSign) {
 TEST(WhiteSigns, ProposesSmallSpeedLimitSigns) {
   const Clip clip = render_clip("speed-static", 7, "r2_1", 60);
   ASSERT_FALSE(clip.sign.is_null());
-  const std::int64_t first = clip.sign["last_frame"].get<std::int64_t>() - 59;
-  int frames = 0, found = 0;
-  for (std::size_t i = 0; i < clip.frames.size(); ++i) {
-    const cv::Rect2f truth = truth_box(clip.sign, first + static_cast<std::int64_t>(i));
-    if (truth.height < 20 || truth.height > 60) continue;
-    ++frames;
-    for (const cv::Rect2f& box : white_sign_proposals(clip.frames[i]))
-      if (box_iou(box, truth) >= 0.3) {
-        ++found;
-        break;
-      }
-  }
-  ASSERT_GE(frames, 30);
-  EXPECT_GE(found, frames / 2) << found << " of " << frames << " frames";
+  const FrameCount n = frames_proposed(clip, 60, 20, 60, [](const cv::Mat& frame, const cv::Rect2f& truth) {
+    for (const cv::Rect2f& box : white_sign_proposals(frame))
+      if (box_iou(box, truth) >= 0.3) return true;
+    return false;
+  });
+  ASSERT_GE(n.frames, 30);
+  EXPECT_GE(n.found, n.frames / 2) << n.found << " of " << n.frames << " frames";
 }
 
 // A small R2-1 (32 x 42 px) drawn over a sky and a ground colour, lens-blurred; whether the white-sign search

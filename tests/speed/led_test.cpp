@@ -1,4 +1,7 @@
+#include <memory>
+#include <optional>
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -11,6 +14,24 @@
 
 namespace workzone {
 namespace {
+
+// The installed OCR models on one runtime (callers skip with REQUIRE_MODELS first).
+struct LoadedModels {
+  std::shared_ptr<InferenceRuntime> runtime;
+  std::optional<Ocr> ocr;
+  std::string error;
+};
+
+LoadedModels load_models() {
+  LoadedModels m;
+  auto runtime = InferenceRuntime::create();
+  if (!runtime) return {nullptr, std::nullopt, runtime.error().message};
+  m.runtime = *runtime;
+  auto ocr = Ocr::load(m.runtime, OcrConfig{});
+  if (!ocr) return {m.runtime, std::nullopt, ocr.error().message};
+  m.ocr.emplace(std::move(*ocr));
+  return m;
+}
 
 // Amber dot-matrix text: every lit pixel of a small Hershey bitmap becomes an LED dot.
 cv::Mat led_board(const std::string& text) {
@@ -82,11 +103,9 @@ TEST(Led, CharacterVote) {
 // within the dark panel and read one by one.
 TEST(Led, BoardLinesAreReadOneByOne) {
   REQUIRE_MODELS();
-  auto runtime = InferenceRuntime::create();
-  ASSERT_TRUE(runtime);
-  auto ocr = Ocr::load(*runtime, OcrConfig{});
-  ASSERT_TRUE(ocr) << ocr.error().message;
-  SignReader reader(*ocr, OcrConfig{});
+  auto models = load_models();
+  ASSERT_TRUE(models.ocr) << models.error;
+  SignReader reader(*models.ocr, OcrConfig{});
   const auto board_crop = [](const std::string& top, const std::string& bottom) {
     cv::Mat a = led_board(top), b = led_board(bottom);
     cv::Mat panel(a.rows + b.rows, std::max(a.cols, b.cols), CV_8UC3, cv::Scalar(15, 15, 15));
@@ -157,11 +176,9 @@ TEST(Led, WhiteLedDigitalSignLegendAndPanelAreFound) {
   REQUIRE_MODELS();
   const Clip clip = render_clip("speed-digital", 12, "digital_sign", 40, 1);
   ASSERT_FALSE(clip.sign.is_null());
-  auto runtime = InferenceRuntime::create();
-  ASSERT_TRUE(runtime);
-  auto ocr = Ocr::load(*runtime, OcrConfig{});
-  ASSERT_TRUE(ocr) << ocr.error().message;
-  SignReader reader(*ocr, OcrConfig{});
+  auto models = load_models();
+  ASSERT_TRUE(models.ocr) << models.error;
+  SignReader reader(*models.ocr, OcrConfig{});
   const int value = clip.sign["value_mph"].get<int>();
   const std::int64_t first =
       clip.sign["last_frame"].get<std::int64_t>() - static_cast<std::int64_t>(clip.frames.size()) + 1;
