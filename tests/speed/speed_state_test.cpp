@@ -93,6 +93,24 @@ TEST(SignTracker, StaleTrackIsNotContinuedByANearbyObject) {
   EXPECT_EQ(tracker.track_count(), 2U);
 }
 
+TEST(SignTracker, StaleTrackIsNotContinuedWhereItsMotionWouldHaveTakenIt) {
+  // A sign moving right 8 px a frame, last seen at x 404, then gone for 13 frames (it left the frame).
+  SignTracker tracker(SpeedConfirmConfig{});
+  const auto at = [](float x, SignKind kind, std::optional<SpeedText> r = std::nullopt) {
+    return SignObservation{cv::Rect2f(x, 100, 40, 50), kind, std::move(r), 0.9F};
+  };
+  for (int f = 0; f < 14; ++f) {
+    std::optional<SpeedText> r;
+    if (f % 4 == 0) r = text("SPEED LIMIT 45", SignColour::kWhite, SignKind::kDigitalSign);
+    EXPECT_TRUE(
+        tracker.update(f, {at(300.0F + 8.0F * static_cast<float>(f), SignKind::kDigitalSign, r)}).empty());
+  }
+  // Another object where the extrapolated box of the track lies (x 444), clear of its last box.
+  for (int f = 26; f < 32; ++f)
+    EXPECT_TRUE(tracker.update(f, {at(444, SignKind::kR2_1)}).empty()) << "frame " << f;
+  EXPECT_EQ(tracker.track_count(), 2U);
+}
+
 TEST(SignTracker, ShortSightingYieldsNoLimit) {
   SignTracker tracker(SpeedConfirmConfig{});
   for (int f = 0; f < 10; ++f)

@@ -51,12 +51,13 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
   for (const auto& t : tracks_) expected.push_back(predicted(t, frame));
   for (std::size_t o = 0; o < observations.size(); ++o) {
     for (std::size_t t = 0; t < tracks_.size(); ++t) {
-      const double i = box_iou(observations[o].box, expected[t]);
-      const double d = centre_distance(observations[o].box, expected[t]);
-      // A track unseen for a third of a second has no motion estimate worth extrapolating: only an
-      // overlapping box continues it (a nearby object had continued a digital sign's 14-frame track past
-      // the 15-frame rule, confirming its value on the wrong box).
+      // A track unseen for a third of a second has no motion estimate worth extrapolating: only a box
+      // overlapping where it was last seen continues it (a nearby object had continued a digital sign's
+      // 14-frame track past the 15-frame rule, confirming its value on the wrong box; an extrapolated box had
+      // let another object continue a sign that had left the frame).
       const bool stale = frame - tracks_[t].last_frame > 10;
+      const double i = box_iou(observations[o].box, stale ? tracks_[t].box : expected[t]);
+      const double d = centre_distance(observations[o].box, expected[t]);
       if (i >= config_.iou_gate)
         pairs.push_back({1.0 - i, o, t});
       else if (!stale && d <= config_.centre_gate)
