@@ -125,12 +125,28 @@ TEST(SpeedStage, AReadingWithAValueIsNotDisplacedByALegendAlone) {
   const SpeedText legend = parse_speed_text("SPEED LIMIT", digital);
   ASSERT_EQ(limit_65.value_mph, 65);
   ASSERT_FALSE(legend.value_mph);
-  EXPECT_FALSE(replaces_reading(limit_65, 0.92F, legend, 0.99F));
-  EXPECT_TRUE(replaces_reading(legend, 0.99F, limit_65, 0.5F));
-  // Both with a value, or both without: the more confident one.
-  EXPECT_TRUE(replaces_reading(limit_65, 0.5F, parse_speed_text("SPEED LIMIT 55", digital), 0.9F));
-  EXPECT_FALSE(replaces_reading(limit_65, 0.9F, parse_speed_text("SPEED LIMIT 55", digital), 0.5F));
-  EXPECT_TRUE(replaces_reading(legend, 0.5F, parse_speed_text("LIMIT", digital), 0.9F));
+  EXPECT_EQ(frame_vote(limit_65, 0.92F, legend, 0.99F).text.value_mph, 65);
+  EXPECT_EQ(frame_vote(legend, 0.99F, limit_65, 0.5F).text.value_mph, 65);
+  EXPECT_FLOAT_EQ(frame_vote(legend, 0.99F, limit_65, 0.5F).confidence, 0.5F);
+  // Both without a value, or with the same value: the more confident one.
+  const SpeedText limit = parse_speed_text("LIMIT", digital);
+  EXPECT_EQ(frame_vote(legend, 0.5F, limit, 0.9F).text.normalized, limit.normalized);
+  EXPECT_FLOAT_EQ(frame_vote(limit_65, 0.5F, parse_speed_text("SPEED LIMIT 65", digital), 0.9F).confidence,
+                  0.9F);
+}
+
+TEST(SpeedStage, TwoValuesReadInOneFrameCancel) {
+  const TextContext digital{SignColour::kWhite, SignKind::kDigitalSign, false};
+  const SpeedText limit_65 = parse_speed_text("SPEED LIMIT 65", digital);
+  const SpeedText misread =
+      parse_speed_text("SPEED LIMIT Lo", {SignColour::kWhite, SignKind::kUnknown, false});
+  ASSERT_EQ(misread.value_mph, 10);
+  for (const FrameVote& v :
+       {frame_vote(limit_65, 0.5F, misread, 0.9F), frame_vote(misread, 0.9F, limit_65, 0.5F)}) {
+    EXPECT_FALSE(v.text.value_mph);
+    EXPECT_EQ(v.text.cls, ReadingClass::kNone);
+    EXPECT_TRUE(v.text.limit_phrase);  // the legend was still seen
+  }
 }
 
 TEST(SpeedStage, ConfirmsAStaticSignAndScoresIt) {

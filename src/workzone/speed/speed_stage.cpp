@@ -34,11 +34,21 @@ SpeedColumns speed_columns(const SpeedLimitState& s) {
   return c;
 }
 
-bool replaces_reading(const SpeedText& kept, float kept_confidence, const SpeedText& other,
-                      float other_confidence) {
+FrameVote frame_vote(const SpeedText& kept, float kept_confidence, const SpeedText& other,
+                     float other_confidence) {
   const bool kept_value = kept.value_mph.has_value(), other_value = other.value_mph.has_value();
-  if (kept_value != other_value) return other_value;
-  return other_confidence > kept_confidence;
+  if (kept_value && other_value && *kept.value_mph != *other.value_mph) {
+    FrameVote cancelled{kept, kept_confidence};
+    cancelled.text.value_mph.reset();
+    cancelled.text.cls = ReadingClass::kNone;
+    cancelled.text.reason = "two readings of one frame disagree: " + std::to_string(*kept.value_mph) +
+                            " and " + std::to_string(*other.value_mph);
+    return cancelled;
+  }
+  if (kept_value != other_value)
+    return other_value ? FrameVote{other, other_confidence} : FrameVote{kept, kept_confidence};
+  return other_confidence > kept_confidence ? FrameVote{other, other_confidence}
+                                            : FrameVote{kept, kept_confidence};
 }
 
 SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image, ZoneState zone) {
@@ -107,11 +117,14 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
     obs.push_back({candidates[i].box, candidates[i].kind, std::nullopt, 0.0F});
   }
   const auto attach = [&](std::size_t i, const SpeedReading& r) {
-    if (obs[i].reading &&
-        !replaces_reading(*obs[i].reading, obs[i].confidence, r.reading.parsed, r.reading.confidence))
+    if (!obs[i].reading) {
+      obs[i].reading = r.reading.parsed;
+      obs[i].confidence = r.reading.confidence;
       return;
-    obs[i].reading = r.reading.parsed;
-    obs[i].confidence = r.reading.confidence;
+    }
+    FrameVote vote = frame_vote(*obs[i].reading, obs[i].confidence, r.reading.parsed, r.reading.confidence);
+    obs[i].reading = std::move(vote.text);
+    obs[i].confidence = vote.confidence;
   };
   // The observation each reading went to, so the written reading names its track.
   std::vector<int> reading_obs;

@@ -27,12 +27,18 @@ struct SpeedStepOutput {
   std::vector<nlohmann::json> readings;  // every OCR reading that arrived (diagnostics: speed_readings.jsonl)
 };
 
-/// Two readings of one sign in one frame (a candidate pass and the full-frame pass) give one vote: whether
-/// `other` takes the place of `kept`. A reading with a value beats one without (a full-frame pass that read
-/// only a digital sign's SPEED LIMIT legend had displaced the sign's own "SPEED LIMIT 65" of that frame, and
-/// the lost vote left the value at 3 of 4 readings, short of the 80% rule); then the more confident one.
-bool replaces_reading(const SpeedText& kept, float kept_confidence, const SpeedText& other,
-                      float other_confidence);
+/// Two readings of one sign in one frame (a candidate pass and the full-frame pass) give one vote. A reading
+/// with a value beats one without (a full-frame pass that read only a digital sign's SPEED LIMIT legend had
+/// displaced the sign's own "SPEED LIMIT 65" of that frame, and the lost vote left the value at 3 of 4
+/// readings, short of the 80% rule). Two different values cancel: the vote keeps the first reading without
+/// its value (a full-frame "SPEED LIMIT Lo", read as 10, had outvoted the sign's own "SPEED LIMIT 65" in the
+/// same way). Otherwise the more confident reading is the vote.
+struct FrameVote {
+  SpeedText text;
+  float confidence = 0.0F;
+};
+FrameVote frame_vote(const SpeedText& kept, float kept_confidence, const SpeedText& other,
+                     float other_confidence);
 
 class SpeedStage {
  public:
