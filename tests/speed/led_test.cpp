@@ -169,45 +169,67 @@ TEST(Led, ReconstructionComparison) {
   EXPECT_GE(maximum, single);
 }
 
+struct DigitalReads {
+  int frames = 0, legends = 0, values = 0, wrong = 0;
+};
+
+/// Single-frame read_digital_sign of the second digital sign of generated drive `seed`, on the crop a
+/// proposal gives (the face with a margin), in the frames where the sign is [min_h, max_h] px tall.
+DigitalReads read_digital_frames(std::uint32_t seed, float min_h, float max_h) {
+  DigitalReads n;
+  const Clip clip = render_clip("speed-digital", seed, "digital_sign", 40, 1);
+  EXPECT_FALSE(clip.sign.is_null());
+  auto models = load_models();
+  EXPECT_TRUE(models.ocr) << models.error;
+  if (clip.sign.is_null() || !models.ocr) return n;
+  SignReader reader(*models.ocr, OcrConfig{});
+  const int value = clip.sign["value_mph"].get<int>();
+  const std::int64_t first =
+      clip.sign["last_frame"].get<std::int64_t>() - static_cast<std::int64_t>(clip.frames.size()) + 1;
+  for (const auto& b : clip.sign["boxes"]) {
+    const std::int64_t k = b[0].get<std::int64_t>() - first;
+    const cv::Rect2f t(b[1].get<float>(), b[2].get<float>(), b[3].get<float>(), b[4].get<float>());
+    if (k < 0 || k >= static_cast<std::int64_t>(clip.frames.size()) || t.height < min_h || t.height > max_h)
+      continue;
+    const cv::Mat& frame = clip.frames[static_cast<std::size_t>(k)];
+    const cv::Rect crop =
+        cv::Rect(cv::Rect2f(t.x - 0.1F * t.width, t.y - 0.05F * t.height, 1.2F * t.width, 1.1F * t.height)) &
+        cv::Rect(0, 0, frame.cols, frame.rows);
+    if (static_cast<float>(crop.height) < 0.9F * t.height) continue;  // leaving the frame
+    ++n.frames;
+    auto r = reader.read_digital_sign(frame(crop));
+    EXPECT_TRUE(r) << r.error().message;
+    if (!r || !r->has_value()) continue;
+    const SpeedText& p = (*r)->parsed;
+    n.legends += p.limit_phrase;
+    if (p.value_mph && *p.value_mph == value)
+      ++n.values;
+    else if (p.value_mph && *p.value_mph >= 10)
+      ++n.wrong;
+  }
+  return n;
+}
+
 // A digital sign with white LEDs (generated drive, seed 12): a row of lit white dots looks like face, and a
 // rolling-shutter band leaves some panel rows dark and others lit, so the panel is found across such gaps
 // and the legend lines between blank face rows above it. Single frames, no pooling.
 TEST(Led, WhiteLedDigitalSignLegendAndPanelAreFound) {
   REQUIRE_MODELS();
-  const Clip clip = render_clip("speed-digital", 12, "digital_sign", 40, 1);
-  ASSERT_FALSE(clip.sign.is_null());
-  auto models = load_models();
-  ASSERT_TRUE(models.ocr) << models.error;
-  SignReader reader(*models.ocr, OcrConfig{});
-  const int value = clip.sign["value_mph"].get<int>();
-  const std::int64_t first =
-      clip.sign["last_frame"].get<std::int64_t>() - static_cast<std::int64_t>(clip.frames.size()) + 1;
-  int frames = 0, legends = 0, values = 0, wrong = 0;
-  for (const auto& b : clip.sign["boxes"]) {
-    const std::int64_t k = b[0].get<std::int64_t>() - first;
-    const cv::Rect2f t(b[1].get<float>(), b[2].get<float>(), b[3].get<float>(), b[4].get<float>());
-    if (k < 0 || k >= static_cast<std::int64_t>(clip.frames.size()) || t.height < 45 || t.height > 90)
-      continue;
-    const cv::Mat& frame = clip.frames[static_cast<std::size_t>(k)];
-    // The crop a proposal gives: the face with a margin.
-    const cv::Rect crop =
-        cv::Rect(cv::Rect2f(t.x - 0.1F * t.width, t.y - 0.05F * t.height, 1.2F * t.width, 1.1F * t.height)) &
-        cv::Rect(0, 0, frame.cols, frame.rows);
-    ++frames;
-    auto r = reader.read_digital_sign(frame(crop));
-    ASSERT_TRUE(r) << r.error().message;
-    if (!r->has_value()) continue;
-    const SpeedText& p = (*r)->parsed;
-    legends += p.limit_phrase;
-    if (p.value_mph && *p.value_mph == value)
-      ++values;
-    else if (p.value_mph && *p.value_mph >= 10)
-      ++wrong;
-  }
-  ASSERT_GE(frames, 10);
-  EXPECT_GE(legends, frames / 2) << legends << " legends in " << frames << " frames";
-  EXPECT_GE(values, frames / 2) << values << " correct values in " << frames << " frames";
-  EXPECT_EQ(wrong, 0);
+  const DigitalReads n = read_digital_frames(12, 45, 90);
+  ASSERT_GE(n.frames, 10);
+  EXPECT_GE(n.legends, n.frames / 2) << n.legends << " legends in " << n.frames << " frames";
+  EXPECT_GE(n.values, n.frames / 2) << n.values << " correct values in " << n.frames << " frames";
+  EXPECT_EQ(n.wrong, 0);
+}
+
+// Close up (90-150 px) the legend's strokes cross only a fifth of a row: the rows of SPEED must not count as
+// blank face, or no legend line is long enough to be read.
+TEST(Led, LargeDigitalSignLegendIsRead) {
+  REQUIRE_MODELS();
+  const DigitalReads n = read_digital_frames(13, 90, 150);
+  ASSERT_GE(n.frames, 3);
+  EXPECT_GE(n.legends, n.frames - 1) << n.legends << " legends in " << n.frames << " frames";
+  EXPECT_EQ(n.wrong, 0);
 }
 
 }  // namespace

@@ -38,12 +38,12 @@ TextBox box_of(const cv::Rect& r) {
 }
 
 /// One line of LED dot-matrix glyphs, prepared to be read as strokes: upscaled to 64 px, then blurred by
-/// about a dot pitch.
-cv::Mat dot_matrix_line(const cv::Mat& bgr) {
+/// about a dot pitch (`coarse` times more for dots that are far apart).
+cv::Mat dot_matrix_line(const cv::Mat& bgr, double coarse = 1.0) {
   cv::Mat line;
   const double scale = std::max(1.0, 64.0 / bgr.rows);
   cv::resize(bgr, line, cv::Size(), scale, scale, cv::INTER_CUBIC);
-  cv::GaussianBlur(line, line, cv::Size(), std::max(1.0, line.rows / 35.0));
+  cv::GaussianBlur(line, line, cv::Size(), std::max(1.0, coarse * line.rows / 35.0));
   return line;
 }
 
@@ -74,19 +74,25 @@ std::optional<DigitalSignLayout> digital_sign_layout(const cv::Mat& bgr) {
       led += p[x][2] < 70 || p[x][1] >= 100;
     }
     const double w = static_cast<double>(white) / (x1 - x0), l = static_cast<double>(led) / (x1 - x0);
-    row[static_cast<std::size_t>(y)] = w >= 0.75 ? Row::kBlank : l >= 0.4 ? Row::kPanel : Row::kText;
+    // Blank face is all white: the strokes of a legend 100 px tall cross only 15-25% of a row, and at 0.75
+    // most rows of SPEED counted as blank, so no legend line was long enough to be read.
+    row[static_cast<std::size_t>(y)] = w >= 0.9 ? Row::kBlank : l >= 0.4 ? Row::kPanel : Row::kText;
   }
   const auto is = [&](int y, Row r) { return row[static_cast<std::size_t>(y)] == r; };
   const int max_gap = std::max(2, bgr.rows / 12);
+  // Blank face between two runs of panel rows is the gap between the legend and the panel: close up, the
+  // black strokes of LIMIT fill 40% of a row and look like panel rows themselves.
+  const int max_blank = std::max(1, bgr.rows / 40);
   int best_top = -1, best_len = 0;
   for (int y = bgr.rows / 4; y < bgr.rows;) {
     if (!is(y, Row::kPanel)) {
       ++y;
       continue;
     }
-    int e = y + 1, last = y;  // last panel row so far
-    while (e < bgr.rows && e - last <= max_gap) {
+    int e = y + 1, last = y, blank_run = 0;  // last panel row so far
+    while (e < bgr.rows && e - last <= max_gap && blank_run <= max_blank) {
       if (is(e, Row::kPanel)) last = e;
+      blank_run = is(e, Row::kBlank) ? blank_run + 1 : 0;
       ++e;
     }
     if (last + 1 - y > best_len) best_top = y, best_len = last + 1 - y;
@@ -94,20 +100,22 @@ std::optional<DigitalSignLayout> digital_sign_layout(const cv::Mat& bgr) {
   }
   if (best_top < 0 || best_len < bgr.rows / 5) return std::nullopt;
   DigitalSignLayout layout{cv::Range(best_top, best_top + best_len), {}};
-  // Up from the panel: at most two runs of text rows, each ended by blank face rows.
+  // Up from the panel: at most two lines, each a run of rows that are not blank face. A line's rows may look
+  // like panel rows (close up, the strokes of LIMIT fill 40% of a row); the sign's dark top border is the
+  // run that reaches the top without blank face above it.
   const int limit = std::max(0, best_top - 3 * best_len / 2);
   int y = best_top - 1;
   std::vector<cv::Range> lines;
   while (y >= limit && lines.size() < 2) {
-    while (y >= limit && !is(y, Row::kText)) {
-      if (is(y, Row::kPanel) && !lines.empty()) break;  // the sign's top border
-      --y;
-    }
-    if (y < limit || !is(y, Row::kText)) break;
+    while (y >= limit && is(y, Row::kBlank)) --y;
+    if (y < limit) break;
     const int bottom = y + 1;
-    while (y >= limit && is(y, Row::kText)) --y;
+    int panel_rows = 0;
+    while (y >= limit && !is(y, Row::kBlank)) panel_rows += is(y--, Row::kPanel);
+    const cv::Range run(y + 1, bottom);
+    if (y < limit && 2 * panel_rows > run.size()) break;  // the top border
     // A row or two of text just above the panel is its anti-aliased top edge, not a line of the legend.
-    if (bottom - (y + 1) >= std::max(2, best_len / 6)) lines.insert(lines.begin(), cv::Range(y + 1, bottom));
+    if (run.size() >= std::max(2, best_len / 6)) lines.insert(lines.begin(), run);
   }
   int face_rows = 0;
   for (const auto& l : lines) face_rows += l.size();
@@ -311,7 +319,13 @@ Result<std::optional<SignReading>> SignReader::read_digital_sign(const cv::Mat& 
     if (!text) return tl::unexpected(text.error());
     lines.push_back({box_of(line), std::move(*text)});
   }
-  auto digit_text = ocr_.recognizer().recognize(dot_matrix_line(bgr(panel)));
+  // Up to 20 px tall a panel's dots are already blurred together by the upscaling; above it they stand apart
+  // and need more blur to read as strokes (50% more from 30 px). Measured on generated drives, dev seeds
+  // 11-25: 44 -> 48 of 60 digital signs confirmed (25% more: 48 too); degraded seeds 11-15: 2 -> 1 of 10
+  // digital signs (a blurred drive, blurred again; 25% more kept it). Single-frame crops: 25% more read one
+  // wrong two-digit value (65 for 55), 50% more none.
+  const double coarse = std::clamp(panel.height / 20.0, 1.0, 1.5);
+  auto digit_text = ocr_.recognizer().recognize(dot_matrix_line(bgr(panel), coarse));
   if (!digit_text) return tl::unexpected(digit_text.error());
   lines.push_back({box_of(panel), std::move(*digit_text)});
   return std::optional<SignReading>(
