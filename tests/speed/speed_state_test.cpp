@@ -111,6 +111,27 @@ TEST(SignTracker, StaleTrackIsNotContinuedWhereItsMotionWouldHaveTakenIt) {
   EXPECT_EQ(tracker.track_count(), 2U);
 }
 
+TEST(SignTracker, AStaleTrackDoesNotTakeTheBoxOfAFreshOne) {
+  // A sign approached at 6 px a frame passes in front of an object whose track has not been seen for 15
+  // frames. At frame 18 the sign's proposal is larger (jitter) and overlaps the object's last box (IoU 0.93)
+  // more than the sign's own extrapolated box (IoU 0.62).
+  SignTracker tracker(SpeedConfirmConfig{});
+  std::vector<int> ids;
+  tracker.update(0, {SignObservation{cv::Rect2f(320, 96, 50, 60), SignKind::kStaticSign, std::nullopt, 0.9F}},
+                 &ids);
+  const int object = ids.at(0);
+  const std::vector<cv::Rect2f> sign_boxes = {{300, 100, 40, 50}, {306, 100, 40, 50}, {312, 100, 40, 50},
+                                              {316, 96, 52, 62},  {324, 100, 40, 50}, {330, 100, 40, 50}};
+  int sign = -1;
+  for (std::size_t k = 0; k < sign_boxes.size(); ++k) {
+    tracker.update(15 + static_cast<std::int64_t>(k),
+                   {SignObservation{sign_boxes[k], SignKind::kDigitalSign, std::nullopt, 0.9F}}, &ids);
+    if (k == 0) sign = ids.at(0);
+    EXPECT_EQ(ids.at(0), sign) << "frame " << 15 + k;
+  }
+  EXPECT_NE(sign, object);
+}
+
 TEST(SignTracker, ShortSightingYieldsNoLimit) {
   SignTracker tracker(SpeedConfirmConfig{});
   for (int f = 0; f < 10; ++f)

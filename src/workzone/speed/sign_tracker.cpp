@@ -58,8 +58,10 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
       const bool stale = frame - tracks_[t].last_frame > 10;
       const double i = box_iou(observations[o].box, stale ? tracks_[t].box : expected[t]);
       const double d = centre_distance(observations[o].box, expected[t]);
+      // Fresh tracks first: a stale track of an object the sign now passes in front of had taken the sign's
+      // next box from the sign's own track.
       if (i >= config_.iou_gate)
-        pairs.push_back({1.0 - i, o, t});
+        pairs.push_back({(stale ? 2.0 : 0.0) + 1.0 - i, o, t});
       else if (!stale && d <= config_.centre_gate)
         pairs.push_back({1.0 + d, o, t});
     }
