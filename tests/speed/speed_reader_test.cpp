@@ -149,6 +149,18 @@ TEST(SpeedStage, TwoValuesReadInOneFrameCancel) {
   }
 }
 
+TEST(SpeedStage, AValueThatLostItsFirstDigitGivesWayToTheWholeValue) {
+  const TextContext board{SignColour::kDark, SignKind::kMessageBoard, false};
+  const SpeedText whole = parse_speed_text("25 MPH", board);
+  const SpeedText partial = parse_speed_text("5 MPH", board);
+  ASSERT_EQ(whole.value_mph, 25);
+  ASSERT_EQ(partial.value_mph, 5);
+  EXPECT_EQ(frame_vote(partial, 0.9F, whole, 0.5F).text.value_mph, 25);
+  EXPECT_EQ(frame_vote(whole, 0.5F, partial, 0.9F).text.value_mph, 25);
+  // 50 does not end 25: different values, no vote.
+  EXPECT_FALSE(frame_vote(whole, 0.5F, parse_speed_text("50 MPH", board), 0.9F).text.value_mph);
+}
+
 TEST(SpeedStage, ConfirmsAStaticSignAndScoresIt) {
   REQUIRE_MODELS();
   const Clip clip = render_clip("speed-static", 5, "r2_1", 45);

@@ -38,6 +38,10 @@ FrameVote frame_vote(const SpeedText& kept, float kept_confidence, const SpeedTe
                      float other_confidence) {
   const bool kept_value = kept.value_mph.has_value(), other_value = other.value_mph.has_value();
   if (kept_value && other_value && *kept.value_mph != *other.value_mph) {
+    // A value that ends the other one is that value with its first digit lost (flickered off, banded, cut).
+    const std::string k = std::to_string(*kept.value_mph), o = std::to_string(*other.value_mph);
+    if (k.size() > o.size() && k.ends_with(o)) return {kept, kept_confidence};
+    if (o.size() > k.size() && o.ends_with(k)) return {other, other_confidence};
     FrameVote cancelled{kept, kept_confidence};
     cancelled.text.value_mph.reset();
     cancelled.text.cls = ReadingClass::kNone;

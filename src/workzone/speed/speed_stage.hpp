@@ -32,7 +32,8 @@ struct SpeedStepOutput {
 /// displaced the sign's own "SPEED LIMIT 65" of that frame, and the lost vote left the value at 3 of 4
 /// readings, short of the 80% rule). Two different values cancel: the vote keeps the first reading without
 /// its value (a full-frame "SPEED LIMIT Lo", read as 10, had outvoted the sign's own "SPEED LIMIT 65" in the
-/// same way). Otherwise the more confident reading is the vote.
+/// same way), unless one ends the other: "5" and "25" are one reading that lost its first digit, and "25"
+/// is the vote. Otherwise the more confident reading is the vote.
 struct FrameVote {
   SpeedText text;
   float confidence = 0.0F;
