@@ -111,6 +111,18 @@ TEST(SignTracker, StaleTrackIsNotContinuedWhereItsMotionWouldHaveTakenIt) {
   EXPECT_EQ(tracker.track_count(), 2U);
 }
 
+TEST(SignTracker, StaleTrackIsNotContinuedByAnotherKindOfProposalInItsPlace) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  for (int f = 0; f < 12; ++f) {
+    std::optional<SpeedText> r;
+    if (f % 3 == 0) r = text("SPEED LIMIT 35", SignColour::kWhite, SignKind::kDigitalSign);
+    EXPECT_TRUE(tracker.update(f, {obs(300, SignKind::kDigitalSign, r)}).empty());
+  }
+  for (int f = 30; f < 36; ++f)
+    EXPECT_TRUE(tracker.update(f, {obs(302, SignKind::kR2_1)}).empty()) << "frame " << f;
+  EXPECT_EQ(tracker.track_count(), 2U);
+}
+
 TEST(SignTracker, AStaleTrackDoesNotTakeTheBoxOfAFreshOne) {
   // A sign approached at 6 px a frame passes in front of an object whose track has not been seen for 15
   // frames. At frame 18 the sign's proposal is larger (jitter) and overlaps the object's last box (IoU 0.93)

@@ -56,6 +56,9 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
       // 14-frame track past the 15-frame rule, confirming its value on the wrong box; an extrapolated box had
       // let another object continue a sign that had left the frame).
       const bool stale = frame - tracks_[t].last_frame > 10;
+      // ...and only a proposal of the same kind: a white-sign proposal at the frame edge where a digital
+      // sign had left 18 frames before had continued the sign's track to 15 frames and confirmed its value.
+      if (stale && observations[o].kind != tracks_[t].kind) continue;
       const double i = box_iou(observations[o].box, stale ? tracks_[t].box : expected[t]);
       const double d = centre_distance(observations[o].box, expected[t]);
       // Fresh tracks first: a stale track of an object the sign now passes in front of had taken the sign's
