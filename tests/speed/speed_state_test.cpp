@@ -105,9 +105,10 @@ TEST(SignTracker, StaleTrackIsNotContinuedWhereItsMotionWouldHaveTakenIt) {
     EXPECT_TRUE(
         tracker.update(f, {at(300.0F + 8.0F * static_cast<float>(f), SignKind::kDigitalSign, r)}).empty());
   }
-  // Another object where the extrapolated box of the track lies (x 444), clear of its last box.
+  // Another digital sign (the same kind, so only the box decides) where the extrapolated box of the track
+  // lies (x 444), clear of its last box.
   for (int f = 26; f < 32; ++f)
-    EXPECT_TRUE(tracker.update(f, {at(444, SignKind::kR2_1)}).empty()) << "frame " << f;
+    EXPECT_TRUE(tracker.update(f, {at(444, SignKind::kDigitalSign)}).empty()) << "frame " << f;
   EXPECT_EQ(tracker.track_count(), 2U);
 }
 
