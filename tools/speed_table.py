@@ -8,7 +8,8 @@ correct ones, precision, recall; then wrong regulatory values, advisory plaques 
 matching no sign, message-board passes read / total (and among the passes that show both phases for at
 least MIN_PHASE_FRAMES legible frames: the generated boards alternate phases every 1.5 s, so some passes
 show their value only while too small to read) and the median time from the first legible frame to
-confirmation.
+confirmation. Drives whose speed_truth.json names a render condition (blur, rain, night, glare, ...) also
+get one row per condition when a scenario has more than one.
 """
 import argparse
 import json
@@ -32,6 +33,7 @@ def main():
         board_read = board_total = 0
         readable_read = readable_total = 0
         runs = 0
+        by_condition = {}  # condition -> [drives, signs, read, confirmations, correct]
         for seed in a.seeds.split():
             path = os.path.join(a.out, sc, seed, "eval", "speed_metrics.json")
             if not os.path.exists(path):
@@ -39,7 +41,14 @@ def main():
             runs += 1
             m = json.load(open(path))
             truth_path = os.path.join(a.out, sc, seed, "speed_truth.json")
-            truth = {s["id"]: s for s in json.load(open(truth_path))["signs"]} if os.path.exists(truth_path) else {}
+            truth_json = json.load(open(truth_path)) if os.path.exists(truth_path) else {}
+            truth = {s["id"]: s for s in truth_json.get("signs", [])}
+            cond = by_condition.setdefault(truth_json.get("render", {}).get("condition", "unknown"), [0] * 5)
+            cond[0] += 1
+            cond[1] += m["signs"]
+            cond[2] += m["read"]
+            cond[3] += m["confirmations"] + m["advisory_as_limit"] + m["unmatched_limits"]
+            cond[4] += m["correct_confirmations"]
             wrong += m["wrong_value"]
             adv += m["advisory_as_limit"]
             unmatched += m["unmatched_limits"]
@@ -76,6 +85,14 @@ def main():
         print(f"- message-board passes read: {board_read}/{board_total} "
               f"(showing both phases while legible: {readable_read}/{readable_total})")
         print(f"- median time first legible -> confirmed: {med:.2f} s (n = {len(lat)})\n")
+        if len(by_condition) > 1:
+            print("| condition | drives | signs | read | precision | recall |")
+            print("|---|---|---|---|---|---|")
+            for name, c in sorted(by_condition.items()):
+                p = c[4] / c[3] if c[3] else float("nan")
+                r = c[2] / c[1] if c[1] else float("nan")
+                print(f"| {name} | {c[0]} | {c[1]} | {c[2]} | {p:.3f} | {r:.3f} |")
+            print()
         t = totals.setdefault("x", [0, 0, 0, 0, 0, 0, 0])
         t[0] += wrong; t[1] += adv; t[2] += unmatched; t[3] += board_read; t[4] += board_total
         t[5] += readable_read; t[6] += readable_total

@@ -170,6 +170,21 @@ TEST(SpeedSynth, DegradedPresetRendersDegradationAndValidatesRanges) {
   EXPECT_TRUE(validate(c));
 }
 
+TEST(SpeedSynth, RenderConditionNamesEachDegradationOnce) {
+  RenderConfig r;
+  EXPECT_EQ(render_condition(r), "clear");
+  r.blur_sigma = 0.7;  // rain's own softening is not a blur condition
+  r.rain = 0.6;
+  EXPECT_EQ(render_condition(r), "rain");
+  r.blur_sigma = 1.0;
+  r.night = 0.4;
+  EXPECT_EQ(render_condition(r), "rain+night+blur");
+  EXPECT_EQ(render_json(r)["night"], 0.4);
+  // Every degraded seed is some condition other than clear.
+  for (std::uint32_t seed = 1; seed <= 20; ++seed)
+    EXPECT_NE(render_condition(speed_render_preset("speed-degraded", seed)), "clear") << seed;
+}
+
 TEST(SpeedSynth, NightDarkensTheRoadMoreThanTheSigns) {
   const Scenario s = preset("speed-static", 3);
   const Camera cam = Camera::for_size(480, 270);
@@ -208,6 +223,7 @@ TEST(SpeedSynth, RunWritesSpeedTruthOnlyForSpeedPresets) {
   const auto truth = nlohmann::json::parse(in);
   EXPECT_EQ(truth["signs"].size(), 5U);
   EXPECT_EQ(truth["fps"], 30.0);
+  EXPECT_EQ(truth["render"]["condition"], "clear");
   fs::remove_all(dir);
 }
 

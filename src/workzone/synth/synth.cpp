@@ -304,6 +304,28 @@ RenderConfig speed_render_preset(const std::string& name, std::uint32_t seed) {
   return r;
 }
 
+std::string render_condition(const RenderConfig& r) {
+  std::string out;
+  const auto add = [&](bool on, const char* name) {
+    if (on) out += (out.empty() ? "" : "+") + std::string(name);
+  };
+  add(r.rain > 0.0, "rain");
+  add(r.night > 0.0, "night");
+  add(r.glare > 0.0, "glare");
+  add(r.blur_sigma >= 0.9, "blur");
+  return out.empty() ? "clear" : out;
+}
+
+json render_json(const RenderConfig& r) {
+  return {{"condition", render_condition(r)},
+          {"blur_sigma", r.blur_sigma},
+          {"rain", r.rain},
+          {"night", r.night},
+          {"glare", r.glare},
+          {"noise_std", r.noise_std},
+          {"jpeg_quality", r.jpeg_quality}};
+}
+
 Status validate(const SynthConfig& c) {
   if (c.width < 64 || c.height < 64 || c.width > 7680 || c.height > 4320)
     return fail("synth: --width/--height must be in [64, 7680] x [64, 4320], got " + std::to_string(c.width) +
@@ -368,8 +390,9 @@ Result<SynthSummary> run_synth(const SynthConfig& config, const std::string& out
     return tl::unexpected(ok.error());
 
   if (has_speed_signs(scenario)) {
-    if (auto ok = write_json(dir / "speed_truth.json", speed_truth_json(scenario, camera, config.fps)); !ok)
-      return tl::unexpected(ok.error());
+    json truth = speed_truth_json(scenario, camera, config.fps);
+    truth["render"] = render_json(config.render);
+    if (auto ok = write_json(dir / "speed_truth.json", truth); !ok) return tl::unexpected(ok.error());
   }
 
   auto writer = PerceptionWriter::create((dir / "perception.jsonl").string());

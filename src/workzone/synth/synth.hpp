@@ -114,6 +114,11 @@ struct SynthSummary {
 /// The rendering a preset implies: speed-degraded draws one of blur / rain / night / glare (or blur with
 /// one of the others) from the seed; every other preset is the clean default.
 RenderConfig speed_render_preset(const std::string& scenario_name, std::uint32_t seed);
+/// The degradations a rendering applies, for tables per condition: "blur", "rain+blur", "night", ... or
+/// "clear". Blur counts from 0.9 px: rain's own 0.7 px is part of rain.
+std::string render_condition(const RenderConfig& render);
+/// The rendering as JSON (speed_truth.json's "render"), with its condition label.
+nlohmann::json render_json(const RenderConfig& render);
 
 Status validate(const SynthConfig& config);
 
