@@ -50,6 +50,25 @@ TEST(LedPanels, ProposesLegibleDigitalSignsInMostFrames) {
   EXPECT_GE(n.found, n.frames * 3 / 4) << n.found << " of " << n.frames << " frames";
 }
 
+// Blurred (a dirty windscreen, defocus), the lit numerals and the unlit panel between them mix into greys
+// that are neither dark nor lit, and below its legend the panel of a digital sign 20-90 px tall filled
+// under 0.8 of its box: at 0.8 this sign was proposed in 3 of 50 frames, at 0.4 in 11.
+TEST(LedPanels, BlurredDigitalSignIsProposedBelowItsLegend) {
+  synth::RenderConfig blurred;
+  blurred.blur_sigma = 1.3;
+  blurred.noise_std = 5.0;
+  blurred.jpeg_quality = 60;
+  const Clip clip = render_clip("speed-digital", 11, "digital_sign", 60, 0, blurred);
+  ASSERT_FALSE(clip.sign.is_null());
+  const FrameCount n = frames_proposed(clip, 60, 20, 90, [](const cv::Mat& frame, const cv::Rect2f& truth) {
+    for (const LedPanel& p : led_panel_proposals(frame))
+      if (p.digital && box_iou(p.box, truth) >= 0.3) return true;
+    return false;
+  });
+  ASSERT_GE(n.frames, 40);
+  EXPECT_GE(n.found, 8) << n.found << " of " << n.frames << " frames";
+}
+
 // An R2-1 is a white SPEED LIMIT band over black numerals on white: the legend-over-panel search must not
 // take its numerals for an LED panel (the sign would then need an LED reading to give its limit).
 TEST(LedPanels, StaticSpeedLimitSignIsNoDigitalSign) {

@@ -23,9 +23,9 @@ struct Clip {
   std::vector<FramePerception> perception;
 };
 
-/// The last `max_frames` frames in which the `nth` sign of `kind` is visible.
+/// The last `max_frames` frames in which the `nth` sign of `kind` is visible, rendered with `render`.
 inline Clip render_clip(const std::string& preset, std::uint32_t seed, const std::string& kind,
-                        int max_frames, int nth = 0) {
+                        int max_frames, int nth = 0, const synth::RenderConfig& render = {}) {
   Clip clip;
   auto config = synth::scenario_preset(preset, seed);
   EXPECT_TRUE(config.has_value());
@@ -39,7 +39,7 @@ inline Clip render_clip(const std::string& preset, std::uint32_t seed, const std
     }
   EXPECT_FALSE(clip.sign.is_null()) << "no " << kind << " in " << preset;
   if (clip.sign.is_null()) return clip;
-  synth::Renderer renderer(clip.scenario, cam, synth::RenderConfig{});
+  synth::Renderer renderer(clip.scenario, cam, render);
   const synth::TraceGenerator trace(clip.scenario, cam, synth::TraceConfig{}, synth::NoiseConfig::none());
   const std::int64_t last = clip.sign["last_frame"].get<std::int64_t>();
   const std::int64_t first = std::max<std::int64_t>(0, last - max_frames + 1);

@@ -89,6 +89,42 @@ TEST(SpeedReader, SyncReadsEveryKthFrameDeterministically) {
   EXPECT_GE(correct, 4) << "the R2-1 is read on most of its 6 passes";
 }
 
+// Max-pooling keeps whatever was bright in any of the pooled frames: after a frame in which the sign was
+// washed out (a flash, glare, a misplaced crop), the pool is white and reads nothing, so the newest crop is
+// read on its own (without that retry 1 of these 12 frames gave the value, with it 7).
+TEST(SpeedReader, AWashedOutFrameInThePoolDoesNotHideTheValue) {
+  REQUIRE_MODELS();
+  const Clip clip = render_clip("speed-digital", 7, "digital_sign", 40);
+  ASSERT_FALSE(clip.sign.is_null());
+  const int value = clip.sign["value_mph"].get<int>();
+  const std::int64_t first = clip.sign["last_frame"].get<std::int64_t>() - 39;
+  SpeedConfig config;
+  config.sync_every = 1;
+  config.full_frame_every = 0;
+  ASSERT_EQ(config.led_frames, 2);
+  int frames = 0, read = 0;
+  for (std::size_t i = 1; i < clip.frames.size(); ++i) {
+    cv::Rect2f box;
+    for (const auto& b : clip.sign["boxes"])
+      if (b[0].get<std::int64_t>() == first + static_cast<std::int64_t>(i))
+        box = {b[1].get<float>(), b[2].get<float>(), b[3].get<float>(), b[4].get<float>()};
+    if (box.height < 50 || box.height > 90) continue;
+    ++frames;
+    cv::Mat washed = clip.frames[i - 1].clone();
+    washed(cv::Rect(box) & cv::Rect(0, 0, washed.cols, washed.rows)).setTo(cv::Scalar(255, 255, 255));
+    auto reader = make_reader(SpeedReaderMode::kSync, config);
+    ASSERT_TRUE(reader);
+    const std::vector<SpeedCandidate> candidates = {{box, SignKind::kDigitalSign}};
+    reader->submit(0, 0.0, washed, candidates);
+    for (const auto& r : reader->poll())
+      EXPECT_FALSE(r.reading.parsed.value_mph) << "a white crop has no value";
+    reader->submit(1, 1.0 / 30.0, clip.frames[i], candidates);
+    for (const auto& r : reader->poll()) read += r.reading.parsed.value_mph == value;
+  }
+  ASSERT_GE(frames, 4);
+  EXPECT_GE(read, frames / 2) << read << " of " << frames << " frames read after a washed-out one";
+}
+
 TEST(SpeedReader, AsyncDeliversReadingsForSubmittedFrames) {
   REQUIRE_MODELS();
   const Clip clip = render_clip("speed-static", 3, "r2_1", 20);

@@ -37,7 +37,8 @@ void digital_sign_faces(const HalfResHsv& hsv, const cv::Mat& lit, const cv::Mat
     // An R2-1 is a white band (SPEED LIMIT) over more white face with black numerals: an LED panel is
     // not mostly white.
     const double white_frac = cv::countNonZero(white(below)) / area;
-    if (panel < c.min_fill || dark_frac < 0.15 || lit_frac < 0.05 || white_frac > 2 * c.max_white) continue;
+    if (panel < c.face_min_fill || dark_frac < 0.15 || lit_frac < 0.05 || white_frac > 2 * c.max_white)
+      continue;
     const cv::Rect2f box(static_cast<float>(x) * s, static_cast<float>(y) * s, static_cast<float>(w) * s,
                          static_cast<float>(h + ph) * s);
     bool known = false;  // already found as a dark panel with the legend above it

@@ -20,6 +20,11 @@ struct LedPanelConfig {
   double min_aspect = 0.8;       // width / height: a board face ~2, a digital sign panel 1-1.6 with its frame
   double max_aspect = 4.0;
   double min_fill = 0.8;  // dark or lit pixels / box (the panel with its text)
+  // The same below a white legend band, where the band already says "sign": blurred (1-1.4 px), lit
+  // numerals and unlit panel mix into greys that are neither (0.56 of the panel of a 65 px sign blurred
+  // 1.4 px). Dev drives: at 0.5 digital signs 47 -> 48 of 60; at 0.4 with speed_reader's single-crop retry
+  // 53 of 60, on degraded drives 2 -> 8 of 30; no limit matching no sign.
+  double face_min_fill = 0.4;
   double min_dark = 0.3;  // dark pixels / box: mostly unlit
   double min_lit = 0.01;  // lit pixels / box: an unlit dark rectangle (window, tyre) is no board
   double max_lit = 0.6;

@@ -290,9 +290,21 @@ void SpeedReader::run_job(Job& job, std::vector<SpeedReading>& out, SpeedReaderS
   if (!job.items.empty()) ++stats.passes;
   for (auto& item : job.items) {
     cv::Mat image = item.crops.back();
-    if (item.crops.size() > 1) image = pool_crops(align_crops(item.crops), LedPooling::kMax);
+    const bool pooled = item.crops.size() > 1;
+    if (pooled) image = pool_crops(align_crops(item.crops), LedPooling::kMax);
     Result<SignReading> r = read_candidate(std::move(image), item.kind);
     ++stats.crops_read;
+    // Pooling fills the rows PWM flicker left dark, but whatever is bright in only one frame (a rain
+    // streak, a crop misplaced by a jittering box) is in the pool too: a sign whose pooled crop gives no
+    // value is read again from its newest crop alone. With LedPanelConfig::face_min_fill 0.4, on dev
+    // drives: digital signs 47 -> 53 of 60, on degraded drives 2 -> 8 of 30. Retrying only when the pool
+    // read no text at all: 50 of 60 and 7 of 30. The retry's single frames misread more (a flickered 60 as
+    // 20), which costs agreement, not precision: one mixed-drive sign lost, no wrong value.
+    if (pooled && r && !r->parsed.value_mph) {
+      Result<SignReading> single = read_candidate(item.crops.back(), item.kind);
+      ++stats.crops_read;
+      if (single && single->parsed.value_mph) r = std::move(single);
+    }
     if (!r) {
       ++stats.errors;
       spdlog::warn("speed: OCR failed on a candidate of frame {}: {}", job.frame, r.error().message);
