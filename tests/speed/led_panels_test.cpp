@@ -35,17 +35,19 @@ FrameCount frames_proposed(const Clip& clip, int max_frames, float min_h, float 
   return n;
 }
 
+bool proposed_as_digital_sign(const cv::Mat& frame, const cv::Rect2f& truth) {
+  for (const LedPanel& p : led_panel_proposals(frame))
+    if (p.digital && box_iou(p.box, truth) >= 0.3) return true;
+  return false;
+}
+
 // While a digital sign is 40-70 px tall, the frames in which it is legible, its lit numerals fill most of
 // the panel and the dark-panel search finds it in half the frames (7 of 14 here); the legend-over-panel
 // search proposes it in most of them. Below ~35 px neither finds it reliably (not asserted).
 TEST(LedPanels, ProposesLegibleDigitalSignsInMostFrames) {
   const Clip clip = render_clip("speed-digital", 7, "digital_sign", 60);
   ASSERT_FALSE(clip.sign.is_null());
-  const FrameCount n = frames_proposed(clip, 60, 40, 70, [](const cv::Mat& frame, const cv::Rect2f& truth) {
-    for (const LedPanel& p : led_panel_proposals(frame))
-      if (p.digital && box_iou(p.box, truth) >= 0.3) return true;
-    return false;
-  });
+  const FrameCount n = frames_proposed(clip, 60, 40, 70, proposed_as_digital_sign);
   ASSERT_GE(n.frames, 8);
   EXPECT_GE(n.found, n.frames * 3 / 4) << n.found << " of " << n.frames << " frames";
 }
@@ -60,11 +62,7 @@ TEST(LedPanels, BlurredDigitalSignIsProposedBelowItsLegend) {
   blurred.jpeg_quality = 60;
   const Clip clip = render_clip("speed-digital", 11, "digital_sign", 60, 0, blurred);
   ASSERT_FALSE(clip.sign.is_null());
-  const FrameCount n = frames_proposed(clip, 60, 20, 90, [](const cv::Mat& frame, const cv::Rect2f& truth) {
-    for (const LedPanel& p : led_panel_proposals(frame))
-      if (p.digital && box_iou(p.box, truth) >= 0.3) return true;
-    return false;
-  });
+  const FrameCount n = frames_proposed(clip, 60, 20, 90, proposed_as_digital_sign);
   ASSERT_GE(n.frames, 40);
   EXPECT_GE(n.found, 8) << n.found << " of " << n.frames << " frames";
 }
