@@ -264,10 +264,13 @@ Result<SignReading> SpeedReader::read_candidate(cv::Mat image, SignKind kind) {
         kind == SignKind::kDigitalSign ? reader_->read_digital_sign(image) : reader_->read_led_board(image);
     if (!lines) return tl::unexpected(lines.error());
     if (*lines) return std::move(**lines);
-    // Dot-matrix glyphs are read far better as strokes: upscale, then blur by about a dot pitch.
+    // Dot-matrix glyphs are read far better as strokes: upscale, then blur by about a dot pitch. Into a
+    // buffer of its own: an LED crop shares its pixels with the history the next frames are pooled from.
     const double scale = std::max(1.0, 128.0 / image.rows);
-    cv::resize(image, image, cv::Size(), scale, scale, cv::INTER_CUBIC);
-    cv::GaussianBlur(image, image, cv::Size(), std::max(1.0, image.rows / 70.0));
+    cv::Mat strokes;
+    cv::resize(image, strokes, cv::Size(), scale, scale, cv::INTER_CUBIC);
+    cv::GaussianBlur(strokes, strokes, cv::Size(), std::max(1.0, strokes.rows / 70.0));
+    image = strokes;
   }
   Result<SignReading> r = reader_->read_crop(image, kind);
   if (!r || kind != SignKind::kDigitalSign || r->parsed.value_mph) return r;
