@@ -16,6 +16,17 @@ SignObservation obs(float x, SignKind kind, std::optional<SpeedText> reading = s
   return {cv::Rect2f(x, 100, 40, 50), kind, std::move(reading), conf};
 }
 
+/// A digital sign seen frames 0..frames-1 at x 300 + speed * f, its legend read every `every`-th frame;
+/// no decision may come of it (it stays under the 15-frame rule).
+void see_digital_sign(SignTracker& tracker, int frames, int every, const char* legend, float speed = 0.0F) {
+  for (int f = 0; f < frames; ++f) {
+    std::optional<SpeedText> r;
+    if (f % every == 0) r = text(legend, SignColour::kWhite, SignKind::kDigitalSign);
+    EXPECT_TRUE(
+        tracker.update(f, {obs(300.0F + speed * static_cast<float>(f), SignKind::kDigitalSign, r)}).empty());
+  }
+}
+
 TEST(SignTracker, ConfirmsStaticSignAfterFifteenFramesWithAgreement) {
   SignTracker tracker(SpeedConfirmConfig{});
   std::vector<SignDecision> all;
@@ -83,11 +94,7 @@ TEST(SignTracker, SingleDigitOnADigitalSignIsNoVote) {
 // where it was must not continue its track and lift it over 15 frames.
 TEST(SignTracker, StaleTrackIsNotContinuedByANearbyObject) {
   SignTracker tracker(SpeedConfirmConfig{});
-  for (int f = 0; f < 14; ++f) {
-    std::optional<SpeedText> r;
-    if (f % 4 == 0) r = text("SPEED LIMIT 45", SignColour::kWhite, SignKind::kDigitalSign);
-    EXPECT_TRUE(tracker.update(f, {obs(300, SignKind::kDigitalSign, r)}).empty());
-  }
+  see_digital_sign(tracker, 14, 4, "SPEED LIMIT 45");
   for (int f = 34; f < 40; ++f)
     EXPECT_TRUE(tracker.update(f, {obs(325, SignKind::kR2_1)}).empty()) << "frame " << f;
   EXPECT_EQ(tracker.track_count(), 2U);
@@ -96,29 +103,17 @@ TEST(SignTracker, StaleTrackIsNotContinuedByANearbyObject) {
 TEST(SignTracker, StaleTrackIsNotContinuedWhereItsMotionWouldHaveTakenIt) {
   // A sign moving right 8 px a frame, last seen at x 404, then gone for 13 frames (it left the frame).
   SignTracker tracker(SpeedConfirmConfig{});
-  const auto at = [](float x, SignKind kind, std::optional<SpeedText> r = std::nullopt) {
-    return SignObservation{cv::Rect2f(x, 100, 40, 50), kind, std::move(r), 0.9F};
-  };
-  for (int f = 0; f < 14; ++f) {
-    std::optional<SpeedText> r;
-    if (f % 4 == 0) r = text("SPEED LIMIT 45", SignColour::kWhite, SignKind::kDigitalSign);
-    EXPECT_TRUE(
-        tracker.update(f, {at(300.0F + 8.0F * static_cast<float>(f), SignKind::kDigitalSign, r)}).empty());
-  }
+  see_digital_sign(tracker, 14, 4, "SPEED LIMIT 45", 8.0F);
   // Another digital sign (the same kind, so only the box decides) where the extrapolated box of the track
   // lies (x 444), clear of its last box.
   for (int f = 26; f < 32; ++f)
-    EXPECT_TRUE(tracker.update(f, {at(444, SignKind::kDigitalSign)}).empty()) << "frame " << f;
+    EXPECT_TRUE(tracker.update(f, {obs(444, SignKind::kDigitalSign)}).empty()) << "frame " << f;
   EXPECT_EQ(tracker.track_count(), 2U);
 }
 
 TEST(SignTracker, StaleTrackIsNotContinuedByAnotherKindOfProposalInItsPlace) {
   SignTracker tracker(SpeedConfirmConfig{});
-  for (int f = 0; f < 12; ++f) {
-    std::optional<SpeedText> r;
-    if (f % 3 == 0) r = text("SPEED LIMIT 35", SignColour::kWhite, SignKind::kDigitalSign);
-    EXPECT_TRUE(tracker.update(f, {obs(300, SignKind::kDigitalSign, r)}).empty());
-  }
+  see_digital_sign(tracker, 12, 3, "SPEED LIMIT 35");
   for (int f = 30; f < 36; ++f)
     EXPECT_TRUE(tracker.update(f, {obs(302, SignKind::kR2_1)}).empty()) << "frame " << f;
   EXPECT_EQ(tracker.track_count(), 2U);
