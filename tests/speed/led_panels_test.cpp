@@ -67,6 +67,23 @@ TEST(LedPanels, BlurredDigitalSignIsProposedBelowItsLegend) {
   EXPECT_GE(n.found, 8) << n.found << " of " << n.frames << " frames";
 }
 
+// At night (the speed-degraded preset's gamma and noise) the scene is darker than the unlit panel's
+// surroundings ever are by day: the panel joins the dark road and sky into one component, the legend band
+// is V 100-180 around its text and the lit dots of a sign under 60 px V 45-100. With the white level of
+// the frame (about 100 at night, not 120) and the lit level scaled with it, the legend-over-panel search
+// proposes this sign in 11 of its 33 frames at 25-70 px; with the daylight levels in 0.
+TEST(LedPanels, DigitalSignAtNightIsProposedBelowItsLegend) {
+  synth::RenderConfig night;
+  night.night = 0.75;
+  night.noise_std = 7.0;
+  night.jpeg_quality = 60;
+  const Clip clip = render_clip("speed-digital", 11, "digital_sign", 60, 0, night);
+  ASSERT_FALSE(clip.sign.is_null());
+  const FrameCount n = frames_proposed(clip, 60, 25, 70, proposed_as_digital_sign);
+  ASSERT_GE(n.frames, 25);
+  EXPECT_GE(n.found, 8) << n.found << " of " << n.frames << " frames";
+}
+
 // An R2-1 is a white SPEED LIMIT band over black numerals on white: the legend-over-panel search must not
 // take its numerals for an LED panel (the sign would then need an LED reading to give its limit).
 TEST(LedPanels, StaticSpeedLimitSignIsNoDigitalSign) {

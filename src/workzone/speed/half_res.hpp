@@ -16,8 +16,9 @@ struct HalfResHsv {
   // a generated drive was proposed in 1 of 22 frames; at 40 in 15). The white of 92 of the 95 real R2-1
   // crops in ../shared/data/sign-crops is below 40 (median saturation of their brightest 40%: 9).
   cv::Mat white;
-  int white_level = 150;  // the V above which `white` counts a pixel
-  cv::Mat white_stats;    // connectedComponentsWithStats of `white` (8-connected); row 0 is the background
+  static constexpr int kDaylightWhiteLevel = 150;
+  int white_level = kDaylightWhiteLevel;  // the V above which `white` counts a pixel; lower in dark frames
+  cv::Mat white_stats;  // connectedComponentsWithStats of `white` (8-connected); row 0 is the background
   bool empty() const { return v.empty(); }
   int rows() const { return v.rows; }
   int cols() const { return v.cols; }
@@ -35,10 +36,12 @@ inline HalfResHsv half_res_hsv(const cv::Mat& bgr) {
   out.h = ch[0];
   out.s = ch[1];
   out.v = ch[2];
-  // Bright means bright for this frame: a face lit by headlights at night is V 165-180 in a frame whose 99th
-  // percentile is ~150, and averaged with its text at half size mostly below 150 (an R2-1 20-60 px tall on a
-  // generated night drive was never proposed). 0.75 x the 99th percentile, within [120, 150]: daylight
-  // frames have theirs at 220-255, and below 120 grey road and dusk scenery would be face.
+  // Bright means bright for this frame: at night a sign face lit by headlights is V 100-180 with its text
+  // between, and averaged with it at half size mostly below 120 (the legend band of a 30-45 px digital sign
+  // on a generated night drive was specks at 120, one component at ~100). So the level sits above the
+  // frame's median, 0.55 of the way to its 99th percentile, within [90, 150]: daylight frames (generated
+  // drives and the shared dash-cam clips: 99th percentile 200-255, median 75-195) stay at 150; a night
+  // frame (99th percentile ~152, median ~31) gets ~98; below 90 grey road and dusk scenery would be face.
   int histogram[256] = {};
   for (int y = 0; y < out.v.rows; ++y) {
     const auto* p = out.v.ptr<uchar>(y);
@@ -48,7 +51,11 @@ inline HalfResHsv half_res_hsv(const cv::Mat& bgr) {
   long above = 0;
   int p99 = 255;
   while (p99 > 0 && (above += histogram[p99]) < total / 100) --p99;
-  out.white_level = std::clamp(p99 * 3 / 4, 120, 150);
+  long below = 0;
+  int median = 0;
+  while (median < 255 && (below += histogram[median]) < total / 2) ++median;
+  out.white_level = std::clamp(median + static_cast<int>(0.55 * std::max(0, p99 - median)), 90,
+                               HalfResHsv::kDaylightWhiteLevel);
   out.white = (out.v > out.white_level) & (out.s < 40);
   cv::Mat labels, centroids;
   cv::connectedComponentsWithStats(out.white, labels, out.white_stats, centroids, 8, CV_32S);

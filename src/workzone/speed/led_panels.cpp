@@ -26,7 +26,7 @@ void digital_sign_faces(const HalfResHsv& hsv, const cv::Mat& lit, const cv::Mat
     // The legend band is wider than tall; the whole sign must reach min_height_px.
     if (w < 4 || h < 2 || w < h || w > 4 * h || 2.0 * h < c.min_height_px * scale) continue;
     if (h > c.max_height_frac * white.rows) continue;
-    if (stats.at<int>(i, cv::CC_STAT_AREA) < 0.4 * w * h) continue;
+    if (stats.at<int>(i, cv::CC_STAT_AREA) < c.legend_min_fill * w * h) continue;
     const int ph = std::max(2, cvRound(1.1 * h));
     const cv::Rect below(x + w / 8, y + h, std::max(1, w - w / 4), ph);
     if ((below & frame) != below || x <= 0 || y <= 0) continue;
@@ -66,7 +66,15 @@ std::vector<LedPanel> led_panel_proposals(const HalfResHsv& hsv, const LedPanelC
   // Lit dots are amber or white; red lit pixels are tail and brake lights, and a dark car with its lights on
   // is otherwise the best "board" in most frames.
   const cv::Mat red = ((hsv.h < 8) | (hsv.h > 165)) & (hsv.s > 110);
-  cv::Mat lit = (v > c.lit_level) & ~red;
+  // LEDs dim with the scene in a dark frame's exposure, and more than white faces do: the lit dots of a
+  // 30-60 px digital sign are mixtures with the unlit panel, mid-greys that a dark exposure (a gamma) lowers
+  // most (V 45-100 on a generated night drive). So the lit level scales with the square of the frame's
+  // white level relative to daylight (110 -> ~47 at night). Dev night drives (3 night, 2 night+rain+blur):
+  // the square read 11 of 25 regulatory signs, the plain ratio (-> ~71) 8, a fixed 110 (with the lower
+  // white level) 5.
+  const double dim = static_cast<double>(hsv.white_level) / HalfResHsv::kDaylightWhiteLevel;
+  const int lit_level = static_cast<int>(c.lit_level * dim * dim);
+  cv::Mat lit = (v > lit_level) & ~red;
   const cv::Mat& white = hsv.white;
   // Measured before closing: small dark text on a light face (an R2-1's legend) closes into a solid block
   // too, but its pixels are mostly grey, not black.

@@ -14,7 +14,7 @@ namespace workzone {
 
 struct LedPanelConfig {
   int dark_level = 60;           // grey level below which a pixel is the unlit panel
-  int lit_level = 110;           // grey level above which a pixel is a lit LED
+  int lit_level = 110;           // grey level above which a pixel is a lit LED (in a daylight frame)
   double min_height_px = 14.0;   // native pixels; smaller panels are far from legible
   double max_height_frac = 0.4;  // of the frame height
   double min_aspect = 0.8;       // width / height: a board face ~2, a digital sign panel 1-1.6 with its frame
@@ -25,6 +25,10 @@ struct LedPanelConfig {
   // 1.4 px). Dev drives: at 0.5 digital signs 47 -> 48 of 60; at 0.4 with speed_reader's single-crop retry
   // 53 of 60, on degraded drives 2 -> 8 of 30; no limit matching no sign.
   double face_min_fill = 0.4;
+  // White pixels / box of that legend band. Its text is dark, and at night mostly the band's rim is white:
+  // 0.25-0.5 for a 30-60 px sign on a generated night drive. Dev night drives: 0.4 read 6 of 25 regulatory
+  // signs, 0.25 10 (daylight digital drives 20 of 20 either way).
+  double legend_min_fill = 0.25;
   double min_dark = 0.3;  // dark pixels / box: mostly unlit
   double min_lit = 0.01;  // lit pixels / box: an unlit dark rectangle (window, tyre) is no board
   double max_lit = 0.6;
