@@ -150,6 +150,25 @@ TEST(WhiteSigns, HeadlitSignAtNightIsProposed) {
                                   cv::Scalar(20, 20, 20)));
 }
 
+// By day the cue detector proposes an R2-1 once it is over ~60 px tall; at night it sees a grey rectangle
+// on black and proposes it rarely, so the white-sign search must not stop at the detector's size. On this
+// night drive (speed-degraded seed 13) the sign is 60-133 px tall in its last 10 frames (1/3 s): with a
+// 60 px limit it was proposed in 2 of them (at the limit) and its track ended short of the 15 frames a
+// limit needs; with 150 px in 9.
+TEST(WhiteSigns, LargeSignAtNightIsProposed) {
+  const synth::RenderConfig night = synth::speed_render_preset("speed-degraded", 13);
+  ASSERT_EQ(synth::render_condition(night), "night");
+  const Clip clip = render_clip("speed-degraded", 13, "r2_1", 60, 0, night);
+  ASSERT_FALSE(clip.sign.is_null());
+  const FrameCount n = frames_proposed(clip, 60, 60, 150, [](const cv::Mat& frame, const cv::Rect2f& truth) {
+    for (const cv::Rect2f& box : white_sign_proposals(frame))
+      if (box_iou(box, truth) >= 0.3) return true;
+    return false;
+  });
+  ASSERT_GE(n.frames, 8);
+  EXPECT_GE(n.found, n.frames / 2) << n.found << " of " << n.frames << " frames";
+}
+
 // A dark car seen from behind with its tail lights on is a dark, unsaturated rectangle with bright dots: it
 // must not become a message-board candidate (it sat in front of the camera for whole drives, read as a
 // board in every OCR pass).

@@ -35,8 +35,8 @@ struct SpeedConfig {
   int led_frames = 2;
   // Propose dark LED panels with lit dots as message boards when no detector did (led_panels.hpp).
   bool led_panels = true;
-  // Propose white rectangles with text (R2-1s 16-60 px tall, which the cue detector rarely proposes) as
-  // signs of unknown type (white_signs.hpp).
+  // Propose white rectangles with text that no detector proposed (R2-1s 16-150 px tall: small ones by day,
+  // any at night) as signs of unknown type (white_signs.hpp).
   bool white_signs = true;
   OcrConfig ocr;
   // Three agreeing readings rather than the tracker's two: at 10 readings/s a legible sign yields ~10, and
