@@ -4,11 +4,14 @@
 // only by the full-frame pass (tracked and read from then on), an advisory plaque, and the async worker's
 // drain at the end of input.
 #include <algorithm>
+#include <filesystem>
 
 #include <gtest/gtest.h>
+#include <opencv2/videoio.hpp>
 
 #include "speed/ocr_models.hpp"
 #include "speed/render_clip.hpp"
+#include "workzone/detect/cue_detector.hpp"
 #include "workzone/speed/speed_eval.hpp"
 #include "workzone/speed/speed_stage.hpp"
 
@@ -144,6 +147,36 @@ TEST(SpeedEndToEnd, AdvisoryPlaqueIsAdvisoryNeverALimit) {
       EXPECT_NE(*c.speed_limit_mph, value) << "the plaque's value became a limit";
     }
   EXPECT_EQ(score(clip, run)["advisory_as_limit"], 0);
+}
+
+// Real footage (../shared/data/clips/phoenix.mp4, frames 240-340): a yellow SPEED HUMP warning sign with a
+// "20 MPH" advisory plaque (W13-1P) below it, 16-30 px tall, passes on the right. With the cue detector's
+// candidates and the full-frame pass, as `workzone run` has them, it is an advisory speed of 20 and never a
+// limit.
+TEST(SpeedEndToEnd, RealSpeedHumpPlaqueIsAdvisoryNeverALimit) {
+  REQUIRE_MODELS();
+  const std::filesystem::path video =
+      std::filesystem::path(WORKZONE_SHARED_DIR) / "data" / "clips" / "phoenix.mp4";
+  if (!std::filesystem::is_regular_file(video)) GTEST_SKIP() << "shared clip absent: " << video;
+  cv::VideoCapture cap(video.string());
+  ASSERT_TRUE(cap.isOpened()) << video;
+  auto detector = CueDetector::create(CueDetectorConfig{});
+  ASSERT_TRUE(detector) << detector.error().message;
+  auto reader = make_reader(SpeedReaderMode::kSync);
+  ASSERT_TRUE(reader);
+  SpeedStage stage(std::move(reader), SpeedConfig{});
+  std::optional<int> advisory;
+  cv::Mat frame;
+  for (std::int64_t k = 0; k <= 340 && cap.read(frame); ++k) {
+    if (k < 240) continue;
+    auto detections = (*detector)->detect(frame);
+    ASSERT_TRUE(detections) << detections.error().message;
+    const FramePerception p{k, static_cast<double>(k) / 30.0, *detections, std::nullopt};
+    const SpeedStepOutput out = stage.step(p, frame, ZoneState::kInside);
+    EXPECT_FALSE(out.columns.speed_limit_mph.has_value()) << "frame " << k;
+    if (out.columns.advisory_mph) advisory = out.columns.advisory_mph;
+  }
+  EXPECT_EQ(advisory.value_or(0), 20);
 }
 
 TEST(SpeedEndToEnd, AsyncReadingsStillInTheWorkerAreDrainedAtTheEnd) {
