@@ -41,6 +41,21 @@ bool proposed_as_digital_sign(const cv::Mat& frame, const cv::Rect2f& truth) {
   return false;
 }
 
+bool proposed_as_white_sign(const cv::Mat& frame, const cv::Rect2f& truth) {
+  for (const cv::Rect2f& box : white_sign_proposals(frame))
+    if (box_iou(box, truth) >= 0.3) return true;
+  return false;
+}
+
+/// The frames of speed-digital seed 11's first digital sign, rendered with `render`, in which it is
+/// min_h-max_h px tall and proposed as a digital sign.
+FrameCount digital_sign_11_proposed(const synth::RenderConfig& render, float min_h, float max_h) {
+  const Clip clip = render_clip("speed-digital", 11, "digital_sign", 60, 0, render);
+  EXPECT_FALSE(clip.sign.is_null());
+  if (clip.sign.is_null()) return {};
+  return frames_proposed(clip, 60, min_h, max_h, proposed_as_digital_sign);
+}
+
 // While a digital sign is 40-70 px tall, the frames in which it is legible, its lit numerals fill most of
 // the panel and the dark-panel search finds it in half the frames (7 of 14 here); the legend-over-panel
 // search proposes it in most of them. Below ~35 px neither finds it reliably (not asserted).
@@ -56,13 +71,8 @@ TEST(LedPanels, ProposesLegibleDigitalSignsInMostFrames) {
 // that are neither dark nor lit, and below its legend the panel of a digital sign 20-90 px tall filled
 // under 0.8 of its box: at 0.8 this sign was proposed in 3 of 50 frames, at 0.4 in 11.
 TEST(LedPanels, BlurredDigitalSignIsProposedBelowItsLegend) {
-  synth::RenderConfig blurred;
-  blurred.blur_sigma = 1.3;
-  blurred.noise_std = 5.0;
-  blurred.jpeg_quality = 60;
-  const Clip clip = render_clip("speed-digital", 11, "digital_sign", 60, 0, blurred);
-  ASSERT_FALSE(clip.sign.is_null());
-  const FrameCount n = frames_proposed(clip, 60, 20, 90, proposed_as_digital_sign);
+  const FrameCount n =
+      digital_sign_11_proposed({.noise_std = 5.0, .jpeg_quality = 60, .blur_sigma = 1.3}, 20, 90);
   ASSERT_GE(n.frames, 40);
   EXPECT_GE(n.found, 8) << n.found << " of " << n.frames << " frames";
 }
@@ -73,13 +83,8 @@ TEST(LedPanels, BlurredDigitalSignIsProposedBelowItsLegend) {
 // the frame (about 100 at night, not 120) and the lit level scaled with it, the legend-over-panel search
 // proposes this sign in 11 of its 33 frames at 25-70 px; with the daylight levels in 0.
 TEST(LedPanels, DigitalSignAtNightIsProposedBelowItsLegend) {
-  synth::RenderConfig night;
-  night.night = 0.75;
-  night.noise_std = 7.0;
-  night.jpeg_quality = 60;
-  const Clip clip = render_clip("speed-digital", 11, "digital_sign", 60, 0, night);
-  ASSERT_FALSE(clip.sign.is_null());
-  const FrameCount n = frames_proposed(clip, 60, 25, 70, proposed_as_digital_sign);
+  const FrameCount n =
+      digital_sign_11_proposed({.noise_std = 7.0, .jpeg_quality = 60, .night = 0.75}, 25, 70);
   ASSERT_GE(n.frames, 25);
   EXPECT_GE(n.found, 8) << n.found << " of " << n.frames << " frames";
 }
@@ -107,11 +112,7 @@ TEST(LedPanels, StaticSpeedLimitSignIsNoDigitalSign) {
 TEST(WhiteSigns, ProposesSmallSpeedLimitSigns) {
   const Clip clip = render_clip("speed-static", 7, "r2_1", 60);
   ASSERT_FALSE(clip.sign.is_null());
-  const FrameCount n = frames_proposed(clip, 60, 20, 60, [](const cv::Mat& frame, const cv::Rect2f& truth) {
-    for (const cv::Rect2f& box : white_sign_proposals(frame))
-      if (box_iou(box, truth) >= 0.3) return true;
-    return false;
-  });
+  const FrameCount n = frames_proposed(clip, 60, 20, 60, proposed_as_white_sign);
   ASSERT_GE(n.frames, 30);
   EXPECT_GE(n.found, n.frames / 2) << n.found << " of " << n.frames << " frames";
 }
@@ -160,11 +161,7 @@ TEST(WhiteSigns, LargeSignAtNightIsProposed) {
   ASSERT_EQ(synth::render_condition(night), "night");
   const Clip clip = render_clip("speed-degraded", 13, "r2_1", 60, 0, night);
   ASSERT_FALSE(clip.sign.is_null());
-  const FrameCount n = frames_proposed(clip, 60, 60, 150, [](const cv::Mat& frame, const cv::Rect2f& truth) {
-    for (const cv::Rect2f& box : white_sign_proposals(frame))
-      if (box_iou(box, truth) >= 0.3) return true;
-    return false;
-  });
+  const FrameCount n = frames_proposed(clip, 60, 60, 150, proposed_as_white_sign);
   ASSERT_GE(n.frames, 8);
   EXPECT_GE(n.found, n.frames / 2) << n.found << " of " << n.frames << " frames";
 }
