@@ -2,7 +2,7 @@
 // against the drive's speed_truth.json entry (the same JSON `workzone synth` writes) by evaluate_speed.
 // One test per path of the law-aware output: a digital LED sign, a two-phase message board, text found
 // only by the full-frame pass (tracked and read from then on), an advisory plaque, and the async worker's
-// drain at the end of input.
+// drain at the end of input; plus one real advisory plaque from a shared dash-cam clip.
 #include <algorithm>
 #include <filesystem>
 
@@ -150,7 +150,7 @@ TEST(SpeedEndToEnd, AdvisoryPlaqueIsAdvisoryNeverALimit) {
 }
 
 // Real footage (../shared/data/clips/phoenix.mp4, frames 240-340): a yellow SPEED HUMP warning sign with a
-// "20 MPH" advisory plaque (W13-1P) below it, 16-30 px tall, passes on the right. With the cue detector's
+// "20 MPH" advisory plaque (W13-1P) below it, 11-29 px tall, passes on the right. With the cue detector's
 // candidates and the full-frame pass, as `workzone run` has them, it is an advisory speed of 20 and never a
 // limit.
 TEST(SpeedEndToEnd, RealSpeedHumpPlaqueIsAdvisoryNeverALimit) {
