@@ -171,6 +171,25 @@ TEST(SpeedStage, AReadingWithAValueIsNotDisplacedByALegendAlone) {
                   0.9F);
 }
 
+TEST(SpeedStage, TheLegendOfTheReadingLeftOutStaysWithTheVote) {
+  const TextContext digital{SignColour::kWhite, SignKind::kDigitalSign, false};
+  const SpeedText value = parse_speed_text("50", digital);
+  const SpeedText legend = parse_speed_text("SPEED LMIT 56", digital);  // 56 is no limit: no value
+  ASSERT_EQ(value.value_mph, 50);
+  ASSERT_FALSE(value.limit_phrase);
+  ASSERT_FALSE(legend.value_mph);
+  ASSERT_TRUE(legend.limit_phrase);
+  for (const FrameVote& v : {frame_vote(value, 0.6F, legend, 0.9F), frame_vote(legend, 0.9F, value, 0.6F)}) {
+    EXPECT_EQ(v.text.value_mph, 50);
+    EXPECT_TRUE(v.text.limit_phrase);
+  }
+  // An advisory phrase is never lost either, whichever reading carries the value.
+  const SpeedText slow = parse_speed_text("SLOW", digital);
+  ASSERT_TRUE(slow.advisory_phrase);
+  EXPECT_TRUE(frame_vote(value, 0.6F, slow, 0.9F).text.advisory_phrase);
+  EXPECT_TRUE(frame_vote(slow, 0.9F, value, 0.6F).text.advisory_phrase);
+}
+
 TEST(SpeedStage, TwoValuesReadInOneFrameCancel) {
   const TextContext digital{SignColour::kWhite, SignKind::kDigitalSign, false};
   const SpeedText limit_65 = parse_speed_text("SPEED LIMIT 65", digital);

@@ -17,6 +17,27 @@ nlohmann::json box_json(const cv::Rect2f& b) {
   return {std::lround(b.x), std::lround(b.y), std::lround(b.width), std::lround(b.height)};
 }
 
+FrameVote pick_reading(const SpeedText& kept, float kept_confidence, const SpeedText& other,
+                       float other_confidence) {
+  const bool kept_value = kept.value_mph.has_value(), other_value = other.value_mph.has_value();
+  if (kept_value && other_value && *kept.value_mph != *other.value_mph) {
+    // A value that ends the other one is that value with its first digit lost (flickered off, banded, cut).
+    const std::string k = std::to_string(*kept.value_mph), o = std::to_string(*other.value_mph);
+    if (k.size() > o.size() && k.ends_with(o)) return {kept, kept_confidence};
+    if (o.size() > k.size() && o.ends_with(k)) return {other, other_confidence};
+    FrameVote cancelled{kept, kept_confidence};
+    cancelled.text.value_mph.reset();
+    cancelled.text.cls = ReadingClass::kNone;
+    cancelled.text.reason = "two readings of one frame disagree: " + std::to_string(*kept.value_mph) +
+                            " and " + std::to_string(*other.value_mph);
+    return cancelled;
+  }
+  if (kept_value != other_value)
+    return other_value ? FrameVote{other, other_confidence} : FrameVote{kept, kept_confidence};
+  return other_confidence > kept_confidence ? FrameVote{other, other_confidence}
+                                            : FrameVote{kept, kept_confidence};
+}
+
 }  // namespace
 
 SpeedColumns speed_columns(const SpeedLimitState& s) {
@@ -36,23 +57,13 @@ SpeedColumns speed_columns(const SpeedLimitState& s) {
 
 FrameVote frame_vote(const SpeedText& kept, float kept_confidence, const SpeedText& other,
                      float other_confidence) {
-  const bool kept_value = kept.value_mph.has_value(), other_value = other.value_mph.has_value();
-  if (kept_value && other_value && *kept.value_mph != *other.value_mph) {
-    // A value that ends the other one is that value with its first digit lost (flickered off, banded, cut).
-    const std::string k = std::to_string(*kept.value_mph), o = std::to_string(*other.value_mph);
-    if (k.size() > o.size() && k.ends_with(o)) return {kept, kept_confidence};
-    if (o.size() > k.size() && o.ends_with(k)) return {other, other_confidence};
-    FrameVote cancelled{kept, kept_confidence};
-    cancelled.text.value_mph.reset();
-    cancelled.text.cls = ReadingClass::kNone;
-    cancelled.text.reason = "two readings of one frame disagree: " + std::to_string(*kept.value_mph) +
-                            " and " + std::to_string(*other.value_mph);
-    return cancelled;
-  }
-  if (kept_value != other_value)
-    return other_value ? FrameVote{other, other_confidence} : FrameVote{kept, kept_confidence};
-  return other_confidence > kept_confidence ? FrameVote{other, other_confidence}
-                                            : FrameVote{kept, kept_confidence};
+  FrameVote vote = pick_reading(kept, kept_confidence, other, other_confidence);
+  // The reading left out still saw what it saw: a crop that read only "SPEED LMIT" next to one that read
+  // "50" is the legend the value needs on a digital sign (a blurred 50 had 4 of 5 readings, its legend read
+  // only in such a frame, and stayed unconfirmed), and an advisory phrase must never be lost.
+  vote.text.limit_phrase = kept.limit_phrase || other.limit_phrase;
+  vote.text.advisory_phrase = kept.advisory_phrase || other.advisory_phrase;
+  return vote;
 }
 
 SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image, ZoneState zone) {

@@ -33,7 +33,8 @@ struct SpeedStepOutput {
 /// readings, short of the 80% rule). Two different values cancel: the vote keeps the first reading without
 /// its value (a full-frame "SPEED LIMIT Lo", read as 10, had outvoted the sign's own "SPEED LIMIT 65" in the
 /// same way), unless one ends the other: "5" and "25" are one reading that lost its first digit, and "25"
-/// is the vote. Otherwise the more confident reading is the vote.
+/// is the vote. Otherwise the more confident reading is the vote. A SPEED LIMIT legend or an advisory
+/// phrase either reading saw stays with the vote.
 struct FrameVote {
   SpeedText text;
   float confidence = 0.0F;
