@@ -89,6 +89,17 @@ TEST(LedPanels, DigitalSignAtNightIsProposedBelowItsLegend) {
   EXPECT_GE(n.found, 8) << n.found << " of " << n.frames << " frames";
 }
 
+// Rain, dusk and blur together (the speed-degraded preset's mixed condition) leave the frame half lit: its
+// 99th percentile is still ~185 (wet road glints, lit LEDs) while the sign face is V 90-130 at half size.
+// The white level at 0.55 of the way from the median to that percentile (~129) left the legend band dark;
+// at 0.45 (~116) it is white again: 4 -> 8 of 33 frames.
+TEST(LedPanels, DigitalSignInRainAtDuskIsProposedBelowItsLegend) {
+  const FrameCount n = digital_sign_11_proposed(
+      {.noise_std = 5.0, .jpeg_quality = 60, .blur_sigma = 1.0, .rain = 0.4, .night = 0.4}, 25, 70);
+  ASSERT_GE(n.frames, 25);
+  EXPECT_GE(n.found, 7) << n.found << " of " << n.frames << " frames";
+}
+
 // An R2-1 is a white SPEED LIMIT band over black numerals on white: the legend-over-panel search must not
 // take its numerals for an LED panel (the sign would then need an LED reading to give its limit).
 TEST(LedPanels, StaticSpeedLimitSignIsNoDigitalSign) {

@@ -39,9 +39,12 @@ inline HalfResHsv half_res_hsv(const cv::Mat& bgr) {
   // Bright means bright for this frame: at night a sign face lit by headlights is V 100-180 with its text
   // between, and averaged with it at half size mostly below 120 (the legend band of a 30-45 px digital sign
   // on a generated night drive was specks at 120, one component at ~100). So the level sits above the
-  // frame's median, 0.55 of the way to its 99th percentile, within [90, 150]: daylight frames (generated
-  // drives and the shared dash-cam clips: 99th percentile 200-255, median 75-195) stay at 150; a night
-  // frame (99th percentile ~152, median ~31) gets ~98; below 90 grey road and dusk scenery would be face.
+  // frame's median, 0.45 of the way to its 99th percentile, within [90, 150]: daylight frames of the
+  // generated drives stay at 150, and of sampled frames of the 10 shared dash-cam clips all but 5 (141-149);
+  // a night frame (99th percentile ~152, median ~31) gets 90; below 90 grey road and dusk scenery would be
+  // face. Rain at dusk (99th percentile ~185 from glints and LEDs, median ~61) gets ~116: at 0.55 (~129) the
+  // face of a digital sign 25-45 px tall (V 90-130 at half size) was no face, and dev drives read 5 of the
+  // 10 regulatory signs of that condition, at 0.45 7 (0.35: 6; night drives 9 of 15 at either).
   int histogram[256] = {};
   for (int y = 0; y < out.v.rows; ++y) {
     const auto* p = out.v.ptr<uchar>(y);
@@ -54,7 +57,7 @@ inline HalfResHsv half_res_hsv(const cv::Mat& bgr) {
   long below = 0;
   int median = 0;
   while (median < 255 && (below += histogram[median]) < total / 2) ++median;
-  out.white_level = std::clamp(median + static_cast<int>(0.55 * std::max(0, p99 - median)), 90,
+  out.white_level = std::clamp(median + static_cast<int>(0.45 * std::max(0, p99 - median)), 90,
                                HalfResHsv::kDaylightWhiteLevel);
   out.white = (out.v > out.white_level) & (out.s < 40);
   cv::Mat labels, centroids;

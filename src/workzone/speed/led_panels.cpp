@@ -69,7 +69,7 @@ std::vector<LedPanel> led_panel_proposals(const HalfResHsv& hsv, const LedPanelC
   // LEDs dim with the scene in a dark frame's exposure, and more than white faces do: the lit dots of a
   // 30-60 px digital sign are mixtures with the unlit panel, mid-greys that a dark exposure (a gamma) lowers
   // most (V 45-100 on a generated night drive). So the lit level scales with the square of the frame's
-  // white level relative to daylight (110 -> ~47 at night). Dev night drives (3 night, 2 night+rain+blur):
+  // white level relative to daylight (110 -> ~40 at night). Dev night drives (3 night, 2 night+rain+blur):
   // the square read 11 of 25 regulatory signs, the plain ratio (-> ~71) 8, a fixed 110 (with the lower
   // white level) 5.
   const double dim = static_cast<double>(hsv.white_level) / HalfResHsv::kDaylightWhiteLevel;
