@@ -80,8 +80,9 @@ TEST(LedPanels, BlurredDigitalSignIsProposedBelowItsLegend) {
 // At night (the speed-degraded preset's gamma and noise) the scene is darker than the unlit panel's
 // surroundings ever are by day: the panel joins the dark road and sky into one component, the legend band
 // is V 100-180 around its text and the lit dots of a sign under 60 px V 45-100. With the white level of
-// the frame (about 100 at night, not 120) and the lit level scaled with it, the legend-over-panel search
-// proposes this sign in 11 of its 33 frames at 25-70 px; with the daylight levels in 0.
+// the frame (90 at night, its floor; 150 by day) and the lit level scaled with it, the legend-over-panel
+// search proposes this sign in 14 of its 33 frames at 25-70 px (11 with the level at ~98); with the
+// daylight levels in 0.
 TEST(LedPanels, DigitalSignAtNightIsProposedBelowItsLegend) {
   const FrameCount n =
       digital_sign_11_proposed({.noise_std = 7.0, .jpeg_quality = 60, .night = 0.75}, 25, 70);
