@@ -85,13 +85,22 @@ SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image,
   }
   // White regulatory signs too small for the detector, as signs of unknown type: only their SPEED LIMIT
   // legend can make a limit.
+  std::vector<cv::Rect2f> sign_faces;
+  for (const auto& c : candidates)
+    if (!is_led(c.kind)) sign_faces.push_back(c.box);
   if (config_.white_signs) {
     int added = 0;
     for (const cv::Rect2f& box : white_sign_proposals(hsv))
-      if (added < 2 && !covered_by(box)) candidates.push_back({box, SignKind::kStaticSign}), ++added;
+      if (added < 2 && !covered_by(box)) {
+        candidates.push_back({box, SignKind::kStaticSign}), ++added;
+        sign_faces.push_back(box);
+      }
   }
-  // Text regions found by the full-frame pass join the candidates wherever nothing else covers them.
+  // Text regions found by the full-frame pass join the candidates wherever nothing else covers them. An
+  // LED panel proposal inside a region is no reason to drop it: it is often the lower part of the digital
+  // sign's face that the region holds.
   regions_.update(image, p.frame);
+  regions_.drop_holding(sign_faces);
   for (const TextRegion* r : regions_.live(p.frame)) {
     if (!covered_by(r->box)) candidates.push_back({r->box, r->kind});
   }

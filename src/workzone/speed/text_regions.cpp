@@ -108,6 +108,15 @@ std::optional<cv::Rect2f> TextRegionTracker::add(const cv::Mat& bgr, std::int64_
   return box;
 }
 
+void TextRegionTracker::drop_holding(const std::vector<cv::Rect2f>& faces) {
+  std::erase_if(regions_, [&](const TextRegion& r) {
+    return std::any_of(faces.begin(), faces.end(), [&](const cv::Rect2f& f) {
+      return f.area() < 0.5F * r.box.area() &&
+             (r.box & f).area() >= static_cast<float>(config_.max_hold_frac) * f.area();
+    });
+  });
+}
+
 std::vector<const TextRegion*> TextRegionTracker::live(std::int64_t frame) const {
   std::vector<const TextRegion*> out;
   for (const auto& r : regions_)

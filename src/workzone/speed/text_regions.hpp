@@ -32,6 +32,10 @@ struct TextRegionConfig {
   int max_age_frames = 300;       // a sign passes in a few seconds; older regions have drifted
   double max_height_frac = 0.45;  // of the frame height
   double grow = 0.35;             // text group -> region margin, as a fraction of the group's height
+  // A region started on a distant sign assembly follows it at its own scale, and its box grows with the
+  // scenery in it: one confirmed a right 65 on a 332 x 187 box around an R2-1 of 52 x 70 that was tracked
+  // on its own from 20 px up (unseen static seed 723), so the limit's box did not locate the sign.
+  double max_hold_frac = 0.8;
 };
 
 class TextRegionTracker {
@@ -45,6 +49,10 @@ class TextRegionTracker {
   /// region already covers it.
   std::optional<cv::Rect2f> add(const cv::Mat& bgr, std::int64_t frame, const cv::Rect2f& text_box,
                                 SignKind kind, bool grow = true);
+  /// Stops following every region that holds one of `faces` (a detected or proposed sign face, at least
+  /// `config.max_hold_frac` of it inside the region) with room to spare (the face covers less than half the
+  /// region): the face is read and tracked on its own, and the region around it is the face plus scenery.
+  void drop_holding(const std::vector<cv::Rect2f>& faces);
   const std::vector<TextRegion>& regions() const { return regions_; }
   /// Regions found in this frame (not coasting on a miss).
   std::vector<const TextRegion*> live(std::int64_t frame) const;

@@ -1,0 +1,64 @@
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "workzone/speed/text_regions.hpp"
+
+namespace workzone {
+namespace {
+
+// A grey frame with a textured block (a sign assembly and the scenery beside it) at `at`.
+cv::Mat frame_with_block(cv::Point at) {
+  cv::Mat frame(540, 960, CV_8UC3, cv::Scalar(90, 90, 90));
+  cv::RNG rng(7);
+  cv::Mat block(70, 120, CV_8UC3);
+  rng.fill(block, cv::RNG::UNIFORM, 0, 255);
+  cv::GaussianBlur(block, block, {5, 5}, 1.5);
+  block.copyTo(frame(cv::Rect(at, block.size())));
+  return frame;
+}
+
+TEST(TextRegionTracker, FollowsItsRegionIntoTheNextFrame) {
+  TextRegionTracker regions;
+  const auto box =
+      regions.add(frame_with_block({400, 200}), 0, cv::Rect2f(420, 215, 80, 40), SignKind::kStaticSign);
+  ASSERT_TRUE(box.has_value());
+  const cv::Rect2f was = *box;
+  regions.update(frame_with_block({406, 203}), 1);
+  ASSERT_EQ(regions.live(1).size(), 1U);
+  EXPECT_NEAR(regions.live(1).front()->box.x, was.x + 6, 1.5);
+  EXPECT_NEAR(regions.live(1).front()->box.y, was.y + 3, 1.5);
+}
+
+// A region that has come to hold a sign face tracked on its own is dropped; one that is about the face, or
+// only overlaps it, is kept.
+TEST(TextRegionTracker, DropsARegionHoldingASignFaceWithRoomToSpare) {
+  const cv::Mat frame = frame_with_block({400, 200});
+  const auto make = [&](TextRegionTracker& regions) {
+    const auto box = regions.add(frame, 0, cv::Rect2f(420, 215, 80, 40), SignKind::kStaticSign);
+    EXPECT_TRUE(box.has_value());
+    return box.value_or(cv::Rect2f());
+  };
+  {
+    TextRegionTracker regions;
+    const cv::Rect2f r = make(regions);
+    regions.drop_holding({cv::Rect2f(r.x + 10, r.y + 5, 0.3F * r.width, 0.6F * r.height)});
+    EXPECT_TRUE(regions.regions().empty());
+  }
+  {
+    TextRegionTracker regions;
+    const cv::Rect2f r = make(regions);
+    regions.drop_holding({cv::Rect2f(r.x + 2, r.y + 2, r.width - 4, r.height - 4)});  // the region's own face
+    EXPECT_EQ(regions.regions().size(), 1U);
+  }
+  {
+    TextRegionTracker regions;
+    const cv::Rect2f r = make(regions);
+    // A small face mostly above the region (the sign left it): not held.
+    regions.drop_holding({cv::Rect2f(r.x + 10, r.y - 0.4F * r.height, 0.3F * r.width, 0.6F * r.height)});
+    EXPECT_EQ(regions.regions().size(), 1U);
+  }
+}
+
+}  // namespace
+}  // namespace workzone
