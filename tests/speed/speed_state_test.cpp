@@ -81,13 +81,34 @@ TEST(SignTracker, SingleDigitOnADigitalSignIsNoVote) {
     EXPECT_TRUE(board.update(f, {obs(300, SignKind::kMessageBoard, r)}).empty());
   }
 
-  // On a static sign a single digit still votes (5 mph is a legal limit), and here it blocks.
+  // On a static sign a single digit votes (5 mph is a legal limit) unless a value ending in it was read at
+  // least as often on the same sign: then it is that value with its first digit lost, and no vote.
   SignTracker fixed(SpeedConfirmConfig{});
+  std::vector<SignDecision> decided;
   for (int f = 0; f < 20; ++f) {
     std::optional<SpeedText> r;
     if (f % 4 == 0) r = text(reads[f / 4], SignColour::kWhite, SignKind::kStaticSign);
-    EXPECT_TRUE(fixed.update(f, {obs(300, SignKind::kStaticSign, r)}).empty());
+    for (auto& d : fixed.update(f, {obs(300, SignKind::kStaticSign, r)})) decided.push_back(d);
   }
+  ASSERT_EQ(decided.size(), 1U);
+  EXPECT_EQ(decided[0].value_mph, 65);
+  EXPECT_EQ(decided[0].reason, "static_sign tracked 15 frames, 2/2 readings agree");
+}
+
+// A 5 mph sign read "15" once (a stray edge read as "1") stays a 5: the single digit is read more often.
+TEST(SignTracker, FiveMphSignWithOneStrayLeadingDigitStaysFive) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  const char* reads[] = {"SPEED LIMIT 5", "SPEED LIMIT 5", "SPEED LIMIT 15", "SPEED LIMIT 5",
+                         "SPEED LIMIT 5"};
+  std::vector<SignDecision> all;
+  for (int f = 0; f < 20; ++f) {
+    std::optional<SpeedText> r;
+    if (f % 4 == 0) r = text(reads[f / 4], SignColour::kWhite, SignKind::kStaticSign);
+    for (auto& d : tracker.update(f, {obs(300, SignKind::kStaticSign, r)})) all.push_back(d);
+  }
+  ASSERT_EQ(all.size(), 1U);
+  EXPECT_EQ(all[0].value_mph, 5);
+  EXPECT_EQ(all[0].reason, "static_sign tracked 17 frames, 4/5 readings agree");
 }
 
 // A sign seen 14 frames (one short of the rule) and then gone: an object appearing 20 frames later beside

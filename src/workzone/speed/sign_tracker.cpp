@@ -144,6 +144,18 @@ cv::Rect2f SignTracker::predicted(const Track& t, std::int64_t frame) {
 
 void SignTracker::decide(Track& t, std::int64_t frame, std::vector<SignDecision>& out) const {
   const bool board = t.kind == SignKind::kMessageBoard;
+  // A single digit that ends a two-digit value read on the same sign at least as often is that value with
+  // its first digit lost: an R2-1 65 read "5" 3 times and 65 11 times was stuck at 11/14, under the 80% rule
+  // (unseen static seed 722). Read more often than the longer value it stays a vote: 5 mph is a legal limit,
+  // and a stray "1" must not turn a 5 into 15.
+  std::map<int, int> reads_of;
+  for (const auto& v : t.votes) ++reads_of[v.value];
+  const auto first_digit_lost = [&](int value) {
+    if (value >= 10) return false;
+    for (const auto& [longer, n] : reads_of)
+      if (longer >= 10 && longer % 10 == value && n >= reads_of.at(value)) return true;
+    return false;
+  };
   // A bare value on a board or digital sign means a limit only if the same sign showed SPEED LIMIT (another
   // phase, or the static legend of a digital sign) and never an advisory phrase.
   auto effective = [&](const Vote& v) {
@@ -151,6 +163,7 @@ void SignTracker::decide(Track& t, std::int64_t frame, std::vector<SignDecision>
     // flickered off, banded or cut: "25 MPH" read as "5 MPH" confirmed a wrong 5 on a generated board), and
     // as a vote it would outweigh the correct readings of a short pass.
     if (is_led(t.kind) && v.value < 10) return ReadingClass::kNone;
+    if (first_digit_lost(v.value)) return ReadingClass::kNone;
     // A bare numeral counted as an R2-1's limit while the sign looked like one; on a digital sign it is
     // only a value, which the sign's SPEED LIMIT legend has to make a limit.
     const bool bare_numeral = v.cls == ReadingClass::kRegulatory && !v.limit_phrase;
