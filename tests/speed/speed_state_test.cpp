@@ -46,6 +46,41 @@ TEST(SignTracker, ConfirmsStaticSignAfterFifteenFramesWithAgreement) {
   EXPECT_EQ(tracker.track_count(), 1U);
 }
 
+// Two boxes near a sign's track, neither overlapping it enough: a silent false detection a little closer
+// to where the track expected the sign, and the sign's own box reading the track's value again. The
+// reading keeps the sign's identity.
+TEST(SignTracker, ABoxReadingTheTracksValueContinuesItOverACloserSilentOne) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  std::vector<int> ids;
+  for (int f = 0; f < 10; ++f) {
+    std::optional<SpeedText> r;
+    if (f % 3 == 0) r = text("SPEED LIMIT 45", SignColour::kWhite, SignKind::kStaticSign);
+    tracker.update(f, {obs(300, SignKind::kStaticSign, r)}, &ids);
+  }
+  const int sign = ids.at(0);
+  SignObservation silent = obs(300, SignKind::kStaticSign);
+  silent.box.y += 28;  // IoU 0.28, centre 0.56 track sizes away
+  const SignObservation reading =
+      obs(330, SignKind::kStaticSign, text("SPEED LIMIT 45", SignColour::kWhite, SignKind::kStaticSign));
+  tracker.update(10, {silent, reading}, &ids);
+  ASSERT_EQ(ids.size(), 2U);
+  EXPECT_EQ(ids[1], sign);
+  EXPECT_NE(ids[0], sign);
+
+  // Without the text the closer box continues the track.
+  SpeedConfirmConfig boxes_only;
+  boxes_only.same_value_bonus = 0.0;
+  SignTracker by_box(boxes_only);
+  for (int f = 0; f < 10; ++f) {
+    std::optional<SpeedText> r;
+    if (f % 3 == 0) r = text("SPEED LIMIT 45", SignColour::kWhite, SignKind::kStaticSign);
+    by_box.update(f, {obs(300, SignKind::kStaticSign, r)}, &ids);
+  }
+  const int first = ids.at(0);
+  by_box.update(10, {silent, reading}, &ids);
+  EXPECT_EQ(ids.at(0), first);
+}
+
 TEST(SignTracker, DisagreementBlocksConfirmation) {
   SignTracker tracker(SpeedConfirmConfig{});
   for (int f = 0; f < 30; ++f) {

@@ -49,6 +49,18 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
   std::vector<Pair> pairs;
   std::vector<cv::Rect2f> expected;
   for (const auto& t : tracks_) expected.push_back(predicted(t, frame));
+  // The value a track has read most: an observation that reads it again is that sign. Boxes alone let a
+  // false detection beside an accelerating sign (closer to where the track expected it than the sign's
+  // own box) continue the sign's track for its last 5 frames, and the limit was confirmed on that box
+  // (unseen static seed 730).
+  std::vector<std::optional<int>> leading(tracks_.size());
+  for (std::size_t t = 0; t < tracks_.size(); ++t) {
+    std::map<int, int> n;
+    for (const auto& v : tracks_[t].votes) ++n[v.value];
+    const auto top = std::max_element(n.begin(), n.end(),
+                                      [](const auto& a, const auto& b) { return a.second < b.second; });
+    if (top != n.end()) leading[t] = top->first;
+  }
   for (std::size_t o = 0; o < observations.size(); ++o) {
     for (std::size_t t = 0; t < tracks_.size(); ++t) {
       // A track unseen for a third of a second has no motion estimate worth extrapolating: only a box
@@ -63,10 +75,13 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
       const double d = centre_distance(observations[o].box, expected[t]);
       // Fresh tracks first: a stale track of an object the sign now passes in front of had taken the sign's
       // next box from the sign's own track.
+      const auto& reading = observations[o].reading;
+      const double same_text =
+          reading && reading->value_mph && leading[t] == *reading->value_mph ? config_.same_value_bonus : 0.0;
       if (i >= config_.iou_gate)
-        pairs.push_back({(stale ? 2.0 : 0.0) + 1.0 - i, o, t});
+        pairs.push_back({(stale ? 2.0 : 0.0) + 1.0 - i - same_text, o, t});
       else if (!stale && d <= config_.centre_gate)
-        pairs.push_back({1.0 + d, o, t});
+        pairs.push_back({1.0 + d - same_text, o, t});
     }
   }
   std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.cost < b.cost; });

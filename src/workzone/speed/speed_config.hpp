@@ -23,6 +23,10 @@ struct SpeedConfirmConfig {
   // centre_gate x the track's size (signs grow quickly as the car approaches).
   double iou_gate = 0.3;
   double centre_gate = 0.75;
+  // Subtracted from an association's cost when the detection's reading has the track's most-read value:
+  // text tells one sign from a false box beside it. 0.5 lets an agreeing box within the centre gate win
+  // over a silent one up to 0.5 track sizes closer; it never passes either gate by itself.
+  double same_value_bonus = 0.5;
   int max_missed_frames = 30;  // a track unseen this long is dropped
 };
 
@@ -38,6 +42,7 @@ void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, Sp
   v.number("board_min_value_weight", c.board_min_value_weight, 0.0, 100.0);
   v.number("iou_gate", c.iou_gate, 0.0, 1.0);
   v.number("centre_gate", c.centre_gate, 0.0, 10.0);
+  v.number("same_value_bonus", c.same_value_bonus, 0.0, 2.0);
   v.integer("max_missed_frames", c.max_missed_frames, 1, 10000);
 }
 
