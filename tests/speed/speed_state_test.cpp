@@ -1,3 +1,4 @@
+#include <array>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -25,6 +26,19 @@ void see_digital_sign(SignTracker& tracker, int frames, int every, const char* l
     EXPECT_TRUE(
         tracker.update(f, {obs(300.0F + speed * static_cast<float>(f), SignKind::kDigitalSign, r)}).empty());
   }
+}
+
+/// A static sign seen frames 0-19 at x 300 and read reads[f / 4] on every 4th frame: the decisions made.
+std::vector<SignDecision> see_static_sign_read(SignTracker& tracker,
+                                               const std::array<const char*, 5>& reads) {
+  std::vector<SignDecision> out;
+  for (int f = 0; f < 20; ++f) {
+    std::optional<SpeedText> r;
+    if (f % 4 == 0)
+      r = text(reads[static_cast<std::size_t>(f / 4)], SignColour::kWhite, SignKind::kStaticSign);
+    for (auto& d : tracker.update(f, {obs(300, SignKind::kStaticSign, r)})) out.push_back(d);
+  }
+  return out;
 }
 
 TEST(SignTracker, ConfirmsStaticSignAfterFifteenFramesWithAgreement) {
@@ -96,10 +110,12 @@ TEST(SignTracker, DisagreementBlocksConfirmation) {
 TEST(SignTracker, SingleDigitOnADigitalSignIsNoVote) {
   SignTracker tracker(SpeedConfirmConfig{});
   std::vector<SignDecision> all;
-  const char* reads[] = {"SPEED LIMIT 65", "SPEED LIMIT 5", "SPEED LIMIT 65", "5", "SPEED LIMIT 65"};
+  const std::array<const char*, 5> reads = {"SPEED LIMIT 65", "SPEED LIMIT 5", "SPEED LIMIT 65", "5",
+                                            "SPEED LIMIT 65"};
   for (int f = 0; f < 20; ++f) {
     std::optional<SpeedText> r;
-    if (f % 4 == 0) r = text(reads[f / 4], SignColour::kWhite, SignKind::kDigitalSign);
+    if (f % 4 == 0)
+      r = text(reads[static_cast<std::size_t>(f / 4)], SignColour::kWhite, SignKind::kDigitalSign);
     for (auto& d : tracker.update(f, {obs(300, SignKind::kDigitalSign, r)})) all.push_back(d);
   }
   ASSERT_EQ(all.size(), 1U);
@@ -119,12 +135,7 @@ TEST(SignTracker, SingleDigitOnADigitalSignIsNoVote) {
   // On a static sign a single digit votes (5 mph is a legal limit) unless a value ending in it was read at
   // least as often on the same sign: then it is that value with its first digit lost, and no vote.
   SignTracker fixed(SpeedConfirmConfig{});
-  std::vector<SignDecision> decided;
-  for (int f = 0; f < 20; ++f) {
-    std::optional<SpeedText> r;
-    if (f % 4 == 0) r = text(reads[f / 4], SignColour::kWhite, SignKind::kStaticSign);
-    for (auto& d : fixed.update(f, {obs(300, SignKind::kStaticSign, r)})) decided.push_back(d);
-  }
+  const std::vector<SignDecision> decided = see_static_sign_read(fixed, reads);
   ASSERT_EQ(decided.size(), 1U);
   EXPECT_EQ(decided[0].value_mph, 65);
   EXPECT_EQ(decided[0].reason, "static_sign tracked 15 frames, 2/2 readings agree");
@@ -133,14 +144,8 @@ TEST(SignTracker, SingleDigitOnADigitalSignIsNoVote) {
 // A 5 mph sign read "15" once (a stray edge read as "1") stays a 5: the single digit is read more often.
 TEST(SignTracker, FiveMphSignWithOneStrayLeadingDigitStaysFive) {
   SignTracker tracker(SpeedConfirmConfig{});
-  const char* reads[] = {"SPEED LIMIT 5", "SPEED LIMIT 5", "SPEED LIMIT 15", "SPEED LIMIT 5",
-                         "SPEED LIMIT 5"};
-  std::vector<SignDecision> all;
-  for (int f = 0; f < 20; ++f) {
-    std::optional<SpeedText> r;
-    if (f % 4 == 0) r = text(reads[f / 4], SignColour::kWhite, SignKind::kStaticSign);
-    for (auto& d : tracker.update(f, {obs(300, SignKind::kStaticSign, r)})) all.push_back(d);
-  }
+  const std::vector<SignDecision> all = see_static_sign_read(
+      tracker, {"SPEED LIMIT 5", "SPEED LIMIT 5", "SPEED LIMIT 15", "SPEED LIMIT 5", "SPEED LIMIT 5"});
   ASSERT_EQ(all.size(), 1U);
   EXPECT_EQ(all[0].value_mph, 5);
   EXPECT_EQ(all[0].reason, "static_sign tracked 17 frames, 4/5 readings agree");
