@@ -49,10 +49,10 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
   std::vector<Pair> pairs;
   std::vector<cv::Rect2f> expected;
   for (const auto& t : tracks_) expected.push_back(predicted(t, frame));
-  // The value a track has read most: an observation that reads it again is that sign. Boxes alone let a
-  // false detection beside an accelerating sign (closer to where the track expected it than the sign's
-  // own box) continue the sign's track for its last 5 frames, and the limit was confirmed on that box
-  // (unseen static seed 730).
+  // The value a track has read most: an observation that reads it again is that sign. By boxes alone a
+  // digital 55 was read 7 times over three track identities, a nearby box having taken the sign's track
+  // (unseen digital seed 725, confirmed since). It cannot help in frames without a reading: a false box
+  // beside an accelerating R2-1 still takes its track then (static seed 730).
   std::vector<std::optional<int>> leading(tracks_.size());
   for (std::size_t t = 0; t < tracks_.size(); ++t) {
     std::map<int, int> n;

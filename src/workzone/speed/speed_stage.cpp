@@ -83,11 +83,12 @@ SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image,
         candidates.push_back({panel.box, panel.digital ? SignKind::kDigitalSign : SignKind::kMessageBoard}),
             ++added;
   }
-  // White regulatory signs too small for the detector, as signs of unknown type: only their SPEED LIMIT
-  // legend can make a limit.
+  // Sign faces a text region may come to hold (see drop_holding below).
   std::vector<cv::Rect2f> sign_faces;
   for (const auto& c : candidates)
     if (!is_led(c.kind)) sign_faces.push_back(c.box);
+  // White regulatory signs too small for the detector, as signs of unknown type: only their SPEED LIMIT
+  // legend can make a limit.
   if (config_.white_signs) {
     int added = 0;
     for (const cv::Rect2f& box : white_sign_proposals(hsv))
