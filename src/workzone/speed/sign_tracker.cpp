@@ -55,8 +55,7 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
   // beside an accelerating R2-1 still takes its track then (static seed 730).
   std::vector<std::optional<int>> leading(tracks_.size());
   for (std::size_t t = 0; t < tracks_.size(); ++t) {
-    std::map<int, int> n;
-    for (const auto& v : tracks_[t].votes) ++n[v.value];
+    const std::map<int, int> n = value_counts(tracks_[t].votes);
     const auto top = std::max_element(n.begin(), n.end(),
                                       [](const auto& a, const auto& b) { return a.second < b.second; });
     if (top != n.end()) leading[t] = top->first;
@@ -148,6 +147,12 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
   return out;
 }
 
+std::map<int, int> SignTracker::value_counts(const std::vector<Vote>& votes) {
+  std::map<int, int> n;
+  for (const auto& v : votes) ++n[v.value];
+  return n;
+}
+
 cv::Rect2f SignTracker::predicted(const Track& t, std::int64_t frame) {
   // Extrapolated for a few frames at most: beyond that the motion estimate is worth little.
   const float dt = static_cast<float>(std::clamp<std::int64_t>(frame - t.last_frame, 0, 5));
@@ -163,8 +168,7 @@ void SignTracker::decide(Track& t, std::int64_t frame, std::vector<SignDecision>
   // its first digit lost: an R2-1 65 read "5" 3 times and 65 11 times was stuck at 11/14, under the 80% rule
   // (unseen static seed 722). Read more often than the longer value it stays a vote: 5 mph is a legal limit,
   // and a stray "1" must not turn a 5 into 15.
-  std::map<int, int> reads_of;
-  for (const auto& v : t.votes) ++reads_of[v.value];
+  const std::map<int, int> reads_of = value_counts(t.votes);
   const auto first_digit_lost = [&](int value) {
     if (value >= 10) return false;
     for (const auto& [longer, n] : reads_of)

@@ -75,6 +75,7 @@ class SignTracker {
   };
   void decide(Track& t, std::int64_t frame, std::vector<SignDecision>& out) const;
   static cv::Rect2f predicted(const Track& t, std::int64_t frame);
+  static std::map<int, int> value_counts(const std::vector<Vote>& votes);  // how often each value was read
 
   SpeedConfirmConfig config_;
   std::vector<Track> tracks_;
