@@ -151,6 +151,35 @@ TEST(SignTracker, FiveMphSignWithOneStrayLeadingDigitStaysFive) {
   EXPECT_EQ(all[0].reason, "static_sign tracked 17 frames, 4/5 readings agree");
 }
 
+// Glare (dev degraded seed 22): a sign found by the full-frame pass is of unknown type, and its legend is
+// mostly garbled around a clean value. Readings of the value it was read with SPEED LIMIT count.
+TEST(SignTracker, GarbledLegendReadsCountForTheValueReadWithTheLegend) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  const std::vector<SignDecision> all =
+      see_static_sign_read(tracker, {"ZONE 70", "SEELO LMI 70", "MA 70", "SPEED LIMIT 70", "UMI 70"});
+  ASSERT_EQ(all.size(), 1U);
+  EXPECT_EQ(all[0].value_mph, 70);
+  EXPECT_EQ(all[0].cls, ReadingClass::kRegulatory);
+  EXPECT_EQ(all[0].frame, 14);
+  EXPECT_EQ(all[0].reason, "static_sign tracked 15 frames, 4/4 readings agree");
+}
+
+TEST(SignTracker, ValuesWithoutAnyLegendOnASignOfUnknownTypeAreNoLimit) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  EXPECT_TRUE(see_static_sign_read(tracker, {"ZONE 70", "MA 70", "P 70", "UMI 70", "70"}).empty());
+}
+
+// An R2-4a reads SPEED LIMIT 65 over MINIMUM 40: a crop of its lower half reads "40" alone. That value
+// was never read with the legend, so it is no vote against the 65 either.
+TEST(SignTracker, AValueNeverReadWithTheLegendIsNoVote) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  const std::vector<SignDecision> all =
+      see_static_sign_read(tracker, {"SPEED LIMIT 65", "40", "40", "40", "SPEED LIMIT 65"});
+  ASSERT_EQ(all.size(), 1U);
+  EXPECT_EQ(all[0].value_mph, 65);
+  EXPECT_EQ(all[0].reason, "static_sign tracked 17 frames, 2/2 readings agree");
+}
+
 // A sign seen 14 frames (one short of the rule) and then gone: an object appearing 20 frames later beside
 // where it was must not continue its track and lift it over 15 frames.
 TEST(SignTracker, StaleTrackIsNotContinuedByANearbyObject) {

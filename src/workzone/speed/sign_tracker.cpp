@@ -175,6 +175,14 @@ void SignTracker::decide(Track& t, std::int64_t frame, std::vector<SignDecision>
       if (longer >= 10 && longer % 10 == value && n >= reads_of.at(value)) return true;
     return false;
   };
+  // A printed sign's value read without its legend ("SEELO LMI 70": a sign in low-sun glare, found by the
+  // full-frame pass, so of unknown type) is the same sign's limit once a reading of the same sign said
+  // SPEED LIMIT with that value; another value stays no vote (an R2-4a's MINIMUM 40 under its 65).
+  const auto read_with_legend = [&](int value) {
+    return std::any_of(t.votes.begin(), t.votes.end(), [&](const Vote& o) {
+      return o.value == value && o.limit_phrase && o.cls == ReadingClass::kRegulatory;
+    });
+  };
   // A bare value on a board or digital sign means a limit only if the same sign showed SPEED LIMIT (another
   // phase, or the static legend of a digital sign) and never an advisory phrase.
   auto effective = [&](const Vote& v) {
@@ -188,7 +196,9 @@ void SignTracker::decide(Track& t, std::int64_t frame, std::vector<SignDecision>
     const bool bare_numeral = v.cls == ReadingClass::kRegulatory && !v.limit_phrase;
     if (v.cls != ReadingClass::kValueOnly && !(bare_numeral && t.kind == SignKind::kDigitalSign))
       return v.cls;
-    if (t.kind != SignKind::kMessageBoard && t.kind != SignKind::kDigitalSign) return ReadingClass::kNone;
+    if (t.kind != SignKind::kMessageBoard && t.kind != SignKind::kDigitalSign)
+      return !t.advisory_phrase && read_with_legend(v.value) ? ReadingClass::kRegulatory
+                                                             : ReadingClass::kNone;
     if (t.advisory_phrase) return ReadingClass::kAdvisory;
     return t.limit_phrase ? ReadingClass::kRegulatory : ReadingClass::kNone;
   };
