@@ -26,6 +26,36 @@ TEST(SpeedCandidates, ClassesMapToSignKinds) {
   EXPECT_FALSE(candidate_kind("Worker").has_value());
 }
 
+/// Frames (of the last 60) in which the first `kind` sign of `preset` seed 11, at least 20 px tall, boxed as
+/// a regulatory sign, becomes a digital sign / stays an R2-1, in a low sun's glare.
+std::pair<int, int> glared_sign_kinds(const char* preset, const char* kind) {
+  const Clip clip =
+      render_clip(preset, 11, kind, 60, 0, {.noise_std = 5.0, .jpeg_quality = 60, .glare = 0.8});
+  std::pair<int, int> digital_r2_1{0, 0};
+  for (std::size_t i = 0; i < clip.frames.size(); ++i) {
+    const auto f = clip.sign["last_frame"].get<std::int64_t>() -
+                   static_cast<std::int64_t>(clip.frames.size()) + 1 + static_cast<std::int64_t>(i);
+    for (const auto& b : clip.sign["boxes"]) {
+      if (b[0].get<std::int64_t>() != f || b[4].get<float>() < 20.0F) continue;
+      const cv::Rect2f box(b[1].get<float>(), b[2].get<float>(), b[3].get<float>(), b[4].get<float>());
+      const auto c = speed_candidates({{"Regulatory Sign", 0.9F, box}}, clip.frames[i]);
+      digital_r2_1.first += !c.empty() && c[0].kind == SignKind::kDigitalSign;
+      digital_r2_1.second += !c.empty() && c[0].kind == SignKind::kR2_1;
+    }
+  }
+  return digital_r2_1;
+}
+
+// Veiling glare lifts an unlit LED panel to grey 115-160 (dev degraded seed 22), over the fixed dark level
+// of 70: the panel is dark against the region's own black instead. A glared R2-1's numerals are not.
+TEST(SpeedCandidates, DigitalSignInGlareIsADigitalSign) {
+  const auto [digital, r2_1] = glared_sign_kinds("speed-digital", "digital_sign");
+  EXPECT_GE(digital, 3 * (digital + r2_1) / 4) << digital << " digital, " << r2_1 << " R2-1";
+  const auto [static_digital, static_r2_1] = glared_sign_kinds("speed-static", "r2_1");
+  EXPECT_EQ(static_digital, 0);
+  EXPECT_GE(static_r2_1, 10);
+}
+
 TEST(SpeedCandidates, DarkLowerHalfMakesADigitalSign) {
   cv::Mat frame(200, 300, CV_8UC3, cv::Scalar(90, 120, 90));
   cv::rectangle(frame, cv::Rect(20, 20, 60, 90), cv::Scalar(245, 245, 245), cv::FILLED);  // printed R2-1

@@ -2,11 +2,36 @@
 // The half-resolution planes the sign proposal searches (led_panels, white_signs) work on, computed once
 // per frame for both: HSV, the white-face mask and its connected components.
 #include <algorithm>
+#include <array>
+#include <cmath>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace workzone {
+
+/// Grey-level histogram of an 8-bit single-channel image, for its percentiles.
+class GreyHistogram {
+ public:
+  explicit GreyHistogram(const cv::Mat& grey) : total_(static_cast<long>(grey.total())) {
+    for (int y = 0; y < grey.rows; ++y) {
+      const auto* p = grey.ptr<uchar>(y);
+      for (int x = 0; x < grey.cols; ++x) ++counts_[p[x]];
+    }
+  }
+  /// The lowest level with at least `fraction` of the pixels at or below it.
+  int percentile(double fraction) const {
+    const auto need = static_cast<long>(std::ceil(fraction * static_cast<double>(total_)));
+    long below = 0;
+    for (int level = 0; level < 256; ++level)
+      if ((below += counts_[level]) >= need) return level;
+    return 255;
+  }
+
+ private:
+  long total_ = 0;
+  std::array<long, 256> counts_{};
+};
 
 struct HalfResHsv {
   double scale = 1.0;  // small pixels per native pixel: 0.5 above 640 px width, else 1
@@ -45,18 +70,9 @@ inline HalfResHsv half_res_hsv(const cv::Mat& bgr) {
   // face. Rain at dusk (99th percentile ~185 from glints and LEDs, median ~61) gets ~116: at 0.55 (~129) the
   // face of a digital sign 25-45 px tall (V 90-130 at half size) was no face, and dev drives read 5 of the
   // 10 regulatory signs of that condition, at 0.45 7 (0.35: 6; night drives 9 of 15 at either).
-  int histogram[256] = {};
-  for (int y = 0; y < out.v.rows; ++y) {
-    const auto* p = out.v.ptr<uchar>(y);
-    for (int x = 0; x < out.v.cols; ++x) ++histogram[p[x]];
-  }
-  const auto total = static_cast<long>(out.v.total());
-  long above = 0;
-  int p99 = 255;
-  while (p99 > 0 && (above += histogram[p99]) < total / 100) --p99;
-  long below = 0;
-  int median = 0;
-  while (median < 255 && (below += histogram[median]) < total / 2) ++median;
+  const GreyHistogram histogram(out.v);
+  const int p99 = histogram.percentile(0.99);
+  const int median = histogram.percentile(0.5);
   out.white_level = std::clamp(median + static_cast<int>(0.45 * std::max(0, p99 - median)), 90,
                                HalfResHsv::kDaylightWhiteLevel);
   out.white = (out.v > out.white_level) & (out.s < 40);

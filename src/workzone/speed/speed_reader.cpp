@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "workzone/core/types.hpp"
+#include "workzone/speed/half_res.hpp"
 #include "workzone/speed/led_reconstruct.hpp"
 
 namespace workzone {
@@ -24,12 +25,19 @@ cv::Rect crop_rect(const cv::Rect2f& box, cv::Size frame) {
   return r & cv::Rect(0, 0, frame.width, frame.height);
 }
 
-/// Fraction of dark pixels (V < 70) in a region: an LED panel is mostly unlit background.
+/// Fraction of dark pixels in a region: an LED panel is mostly unlit background. Dark is grey below 70, or
+/// where a low sun's veiling glare lifts every level, less than 60 above the region's own black (its 5th
+/// percentile) and below the middle of its black and white (5th and 95th). On generated glare drives an unlit
+/// panel is grey 105-160 with its lit LEDs 210-250: 0.55-0.85 dark once the sign is 30 px tall; a glared
+/// R2-1's numerals are 135-190 on a 245-255 face: 0.24-0.49 (70 would make both 0).
 double dark_fraction(const cv::Mat& bgr) {
   if (bgr.empty()) return 0.0;
   cv::Mat grey;
   cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
-  return static_cast<double>(cv::countNonZero(grey < 70)) / static_cast<double>(grey.total());
+  const GreyHistogram h(grey);
+  const int black = h.percentile(0.05), white = h.percentile(0.95);
+  const int level = std::max(70, std::min(black + 60, (black + white) / 2));
+  return static_cast<double>(cv::countNonZero(grey < level)) / static_cast<double>(grey.total());
 }
 
 }  // namespace
