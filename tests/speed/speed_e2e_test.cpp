@@ -108,15 +108,8 @@ TEST(SpeedEndToEnd, MessageBoardConfirmsFromItsTwoPhases) {
   expect_board_read(clip, run_stage(clip, SpeedReaderMode::kSync));
 }
 
-TEST(SpeedEndToEnd, TextOnlyTheFullFramePassFoundIsTrackedAndReadAtTheCandidateRate) {
-  REQUIRE_MODELS();
-  // No detections and no LED-panel proposals: the board is found by the full-frame pass alone (once a
-  // second), late in its pass, when it shows SPEED LIMIT. From then on its region is a candidate.
-  const Clip clip = render_clip("speed-board", 4, "message_board", 100);
-  ASSERT_FALSE(clip.frames.empty());
-  SpeedConfig config;
-  config.led_panels = false;
-  const StageRun run = run_stage(clip, SpeedReaderMode::kSync, config, /*detections=*/false);
+/// The frame the full-frame pass first read LIMIT on, and how many candidate readings of a board came after.
+std::pair<std::int64_t, int> found_by_full_frame_pass(const StageRun& run) {
   std::int64_t found = -1;
   int region_reads = 0;
   for (const auto& r : run.readings) {
@@ -127,10 +120,27 @@ TEST(SpeedEndToEnd, TextOnlyTheFullFramePassFoundIsTrackedAndReadAtTheCandidateR
         r["frame"].get<std::int64_t>() > found)
       ++region_reads;
   }
+  return {found, region_reads};
+}
+
+TEST(SpeedEndToEnd, TextOnlyTheFullFramePassFoundIsTrackedAndReadAtTheCandidateRate) {
+  REQUIRE_MODELS();
+  // No detections and no LED-panel proposals: the board is found by the full-frame pass alone. Once a
+  // second, it finds it late in its pass, when it shows SPEED LIMIT. From then on its region is a candidate.
+  const Clip clip = render_clip("speed-board", 4, "message_board", 100);
+  ASSERT_FALSE(clip.frames.empty());
+  SpeedConfig config;
+  config.led_panels = false;
+  config.full_frame_every = 30;
+  const StageRun once = run_stage(clip, SpeedReaderMode::kSync, config, /*detections=*/false);
+  const auto [found, region_reads] = found_by_full_frame_pass(once);
   ASSERT_GE(found, 0) << "the full-frame pass found the board";
   EXPECT_GE(region_reads, 2) << "its region is read on the following candidate passes";
   // Only the SPEED LIMIT phase was seen: no value, so no limit (a limit needs both on one board).
-  EXPECT_FALSE(run.last.speed_limit_mph.has_value());
+  EXPECT_FALSE(once.last.speed_limit_mph.has_value());
+  // Three times a second (the default) a pass also finds it while it shows its value: read in both phases.
+  config.full_frame_every = SpeedConfig{}.full_frame_every;
+  expect_board_read(clip, run_stage(clip, SpeedReaderMode::kSync, config, /*detections=*/false));
 }
 
 TEST(SpeedEndToEnd, AdvisoryPlaqueIsAdvisoryNeverALimit) {

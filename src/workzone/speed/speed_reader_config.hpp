@@ -15,13 +15,16 @@ struct SpeedConfig {
   // freshest candidates; 3 Hz gives a sign legible for 1.5 s about 4 readings (min_readings is 2).
   double ocr_hz = 3.0;
   // Live sources: a full-frame text-detection pass this often, for signs no detector proposed (what it
-  // finds becomes a tracked region, read at ocr_hz from then on). It costs ~85 ms at det_max_side 960
-  // (~8% of a core at 1 Hz). A sign is legible for 1-2 s at 65 mph, so a rarer pass misses most of them.
-  double full_frame_hz = 1.0;
+  // finds becomes a tracked region, read at ocr_hz from then on). It costs ~85 ms at det_max_side 960, so 3
+  // Hz takes ~25% of a core: lower it on a small board, at the price below. A sign is legible for 1-2 s at 65
+  // mph and a region needs 15 frames of track to confirm, so a pass must find a sign early: in low-sun glare
+  // no proposal finds signs until they are large, and the pass is what finds them. Dev degraded seeds 11-25,
+  // sync: every 30th frame read 40 of 75 signs (glare 1 of 20), every 10th 44 (glare 3), ~4% slower.
+  double full_frame_hz = 3.0;
   // Replay/offline runs are synchronous and deterministic: candidates are read on every k-th processed
   // frame (30 fps / 3 = 10 readings per second of media) and the full frame every full_frame_every-th.
   int sync_every = 3;
-  int full_frame_every = 30;  // 0 = never; 30 = once per second of 30 fps media, like full_frame_hz
+  int full_frame_every = 10;  // 0 = never; 10 = 3 times per second of 30 fps media, like full_frame_hz
   // Candidates whose box is shorter than this (native pixels) are not read: below ~22 px the numeral of an
   // R2-1 is under 9 px tall and misreads (30 -> 50) arrive early enough to confirm a wrong value (measured
   // on generated drives at 16 px: one wrong limit in 8 signs).
