@@ -180,6 +180,23 @@ TEST(SignTracker, AValueNeverReadWithTheLegendIsNoVote) {
   EXPECT_EQ(all[0].reason, "static_sign tracked 17 frames, 2/2 readings agree");
 }
 
+// A track that reads nothing of a speed sign twice in a row has most likely moved to a box beside its sign
+// (unseen mixed seed 735): it confirms nothing until it reads the sign again.
+TEST(SignTracker, TwoSilentReadingsHoldConfirmationUntilTheSignIsReadAgain) {
+  const std::array<const char*, 5> reads = {"SPEED LIMIT 60", "SPEED LIMIT 60", "", "H", "SPEED LIMIT 60"};
+  SignTracker tracker(SpeedConfirmConfig{});
+  const std::vector<SignDecision> held = see_static_sign_read(tracker, reads);
+  ASSERT_EQ(held.size(), 1U);
+  EXPECT_EQ(held[0].value_mph, 60);
+  EXPECT_EQ(held[0].frame, 16) << "not at frame 14, after the two silent readings";
+  SpeedConfirmConfig off;
+  off.max_silent_reads = 0;
+  SignTracker unheld(off);
+  const std::vector<SignDecision> at_once = see_static_sign_read(unheld, reads);
+  ASSERT_EQ(at_once.size(), 1U);
+  EXPECT_EQ(at_once[0].frame, 14);
+}
+
 // A sign seen 14 frames (one short of the rule) and then gone: an object appearing 20 frames later beside
 // where it was must not continue its track and lift it over 15 frames.
 TEST(SignTracker, StaleTrackIsNotContinuedByANearbyObject) {

@@ -131,6 +131,7 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     if (obs.reading) {
       const SpeedText& r = *obs.reading;
       t.limit_phrase |= r.limit_phrase;
+      t.silent_reads = r.value_mph || r.limit_phrase ? 0 : t.silent_reads + 1;
       if (r.limit_phrase) t.phrase_weight += obs.confidence;
       t.advisory_phrase |= r.advisory_phrase;
       if (r.value_mph)
@@ -237,7 +238,8 @@ void SignTracker::decide(Track& t, std::int64_t frame, std::vector<SignDecision>
   } else {
     accept = t.frames >= config_.min_track_frames &&
              static_cast<int>(std::lround(best->second)) >= config_.min_readings &&
-             share >= config_.min_agreement;
+             share >= config_.min_agreement &&
+             (config_.max_silent_reads == 0 || t.silent_reads < config_.max_silent_reads);
     reason = std::string(to_string(source_of(t.kind))) + " tracked " + std::to_string(t.frames) +
              " frames, " + std::to_string(std::lround(best->second)) + "/" + std::to_string(counted) +
              " readings agree";

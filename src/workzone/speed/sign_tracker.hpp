@@ -71,6 +71,7 @@ class SignTracker {
     int digital_frames = 0;      // observations as a digital sign / as a message board
     int board_frames = 0;
     bool advisory_phrase = false;
+    int silent_reads = 0;                 // readings since the last one with a value or SPEED LIMIT
     std::map<ReadingClass, int> decided;  // value already emitted per class
   };
   void decide(Track& t, std::int64_t frame, std::vector<SignDecision>& out) const;

@@ -28,6 +28,11 @@ struct SpeedConfirmConfig {
   // over a silent one up to 0.5 track sizes closer; it never passes either gate by itself.
   double same_value_bonus = 0.5;
   int max_missed_frames = 30;  // a track unseen this long is dropped
+  // A static or digital sign's track whose last this many readings saw nothing of a speed sign (no value, no
+  // SPEED LIMIT) confirms nothing until it reads one again: it has most likely lost its sign to a box beside
+  // it. Unseen mixed seed 735: a track read an R2-1 60 three times while small, lost it to the detector's own
+  // track, read "", "H" and a stray glyph on the box it had moved to, and confirmed 60 there. 0 = off.
+  int max_silent_reads = 2;
 };
 
 template <typename V, typename C>
@@ -43,6 +48,7 @@ void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, Sp
   v.number("iou_gate", c.iou_gate, 0.0, 1.0);
   v.number("centre_gate", c.centre_gate, 0.0, 10.0);
   v.number("same_value_bonus", c.same_value_bonus, 0.0, 2.0);
+  v.integer("max_silent_reads", c.max_silent_reads, 0, 100);
   v.integer("max_missed_frames", c.max_missed_frames, 1, 10000);
 }
 
