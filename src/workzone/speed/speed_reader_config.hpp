@@ -16,10 +16,12 @@ struct SpeedConfig {
   double ocr_hz = 3.0;
   // Live sources: a full-frame text-detection pass this often, for signs no detector proposed (what it
   // finds becomes a tracked region, read at ocr_hz from then on). It costs ~85 ms at det_max_side 960, so 3
-  // Hz takes ~25% of a core: lower it on a small board, at the price below. A sign is legible for 1-2 s at 65
-  // mph and a region needs 15 frames of track to confirm, so a pass must find a sign early: in low-sun glare
-  // no proposal finds signs until they are large, and the pass is what finds them. Dev degraded seeds 11-25,
-  // sync: every 30th frame read 40 of 75 signs (glare 1 of 20), every 10th 44 (glare 3), ~4% slower.
+  // Hz takes ~25% of a core. A sign is legible for 1-2 s at 65 mph and a region needs 15 frames of track to
+  // confirm, so a pass must find a sign early: in low-sun glare no proposal finds signs until they are
+  // large, and the pass is what finds them. Dev degraded seeds 11-25, sync: every 30th frame read 40 of 75
+  // signs (glare 1 of 20), every 10th 44 (glare 3). The price, replaying a file alone on this 2-core machine:
+  // 40.8 -> 29.4 fps on a clear drive (speed-static seed 11), 74.5 -> 45.8 on a glare drive. For batch
+  // throughput over recall in glare, set full_frame_every: 30 (and full_frame_hz: 1).
   double full_frame_hz = 3.0;
   // Replay/offline runs are synchronous and deterministic: candidates are read on every k-th processed
   // frame (30 fps / 3 = 10 readings per second of media) and the full frame every full_frame_every-th.
