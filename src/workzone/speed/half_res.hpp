@@ -2,36 +2,13 @@
 // The half-resolution planes the sign proposal searches (led_panels, white_signs) work on, computed once
 // per frame for both: HSV, the white-face mask and its connected components.
 #include <algorithm>
-#include <array>
-#include <cmath>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "workzone/speed/grey_histogram.hpp"
+
 namespace workzone {
-
-/// Grey-level histogram of an 8-bit single-channel image, for its percentiles.
-class GreyHistogram {
- public:
-  explicit GreyHistogram(const cv::Mat& grey) : total_(static_cast<long>(grey.total())) {
-    for (int y = 0; y < grey.rows; ++y) {
-      const auto* p = grey.ptr<uchar>(y);
-      for (int x = 0; x < grey.cols; ++x) ++counts_[p[x]];
-    }
-  }
-  /// The lowest level with at least `fraction` of the pixels at or below it.
-  int percentile(double fraction) const {
-    const auto need = static_cast<long>(std::ceil(fraction * static_cast<double>(total_)));
-    long below = 0;
-    for (int level = 0; level < 256; ++level)
-      if ((below += counts_[level]) >= need) return level;
-    return 255;
-  }
-
- private:
-  long total_ = 0;
-  std::array<long, 256> counts_{};
-};
 
 struct HalfResHsv {
   double scale = 1.0;  // small pixels per native pixel: 0.5 above 640 px width, else 1

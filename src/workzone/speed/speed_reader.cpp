@@ -11,7 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "workzone/core/types.hpp"
-#include "workzone/speed/half_res.hpp"
+#include "workzone/speed/grey_histogram.hpp"
 #include "workzone/speed/led_reconstruct.hpp"
 
 namespace workzone {
