@@ -1,4 +1,5 @@
 #include <array>
+#include <cmath>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -245,6 +246,57 @@ TEST(SignTracker, AStaleTrackDoesNotTakeTheBoxOfAFreshOne) {
     EXPECT_EQ(ids.at(0), sign) << "frame " << 15 + k;
   }
   EXPECT_NE(sign, object);
+}
+
+// An approached digital sign (5% larger and 8 px further right each frame) whose proposal in one frame is
+// misplaced by 0.3 of its width and 0.6 of its height: inside the centre gate, so it continues the track,
+// but it must not carry the track away. The sign's next boxes continue the same track, which confirms.
+TEST(SignTracker, OneMisplacedBoxDoesNotSplitTheSignsTrack) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  const auto sign_box = [](int f) {
+    const float h = 40.0F * std::pow(1.05F, static_cast<float>(f)), w = 0.7F * h;
+    return cv::Rect2f(600.0F + 8.0F * static_cast<float>(f) - w / 2,
+                      200.0F - 3.0F * static_cast<float>(f) - h / 2, w, h);
+  };
+  constexpr int kMisplaced = 9;
+  std::vector<int> ids;
+  std::vector<SignDecision> all;
+  int sign = -1;
+  for (int f = 0; f < 24; ++f) {
+    cv::Rect2f box = sign_box(f);
+    if (f == kMisplaced) box += cv::Point2f(0.3F * box.width, 0.6F * box.height);
+    std::optional<SpeedText> r;
+    if (f % 3 == 0 && f != kMisplaced) r = text("SPEED LIMIT 70", SignColour::kWhite, SignKind::kDigitalSign);
+    for (auto& d : tracker.update(f, {SignObservation{box, SignKind::kDigitalSign, r, 0.9F}}, &ids))
+      all.push_back(d);
+    if (f == 0) sign = ids.at(0);
+    if (f != kMisplaced) {
+      EXPECT_EQ(ids.at(0), sign) << "frame " << f;
+    }
+  }
+  ASSERT_EQ(all.size(), 1U);
+  EXPECT_EQ(all[0].value_mph, 70);
+  EXPECT_EQ(all[0].track_id, sign);
+}
+
+// A track on a loose LED-panel box moves, by the centre gate, to the sign's own box inside it. When both
+// boxes are seen again, the track stays with the sign: the loose box matching the motion from before the move
+// is only a second choice.
+TEST(SignTracker, ATrackThatMovedToABoxStaysWithItWhileItIsSeen) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  std::vector<int> ids;
+  const cv::Rect2f loose(500, 150, 80, 80);
+  for (int f = 0; f < 6; ++f)
+    tracker.update(f, {SignObservation{loose, SignKind::kMessageBoard, {}, 0.9F}}, &ids);
+  const int track = ids.at(0);
+  tracker.update(6, {SignObservation{cv::Rect2f(540, 185, 24, 30), SignKind::kDigitalSign, {}, 0.9F}}, &ids);
+  ASSERT_EQ(ids.at(0), track);  // centre 0.52 sign sizes from the loose box's, IoU 0.11
+  tracker.update(7,
+                 {SignObservation{loose, SignKind::kMessageBoard, {}, 0.9F},
+                  SignObservation{cv::Rect2f(542, 184, 25, 31), SignKind::kDigitalSign, {}, 0.9F}},
+                 &ids);
+  EXPECT_EQ(ids.at(1), track);
+  EXPECT_NE(ids.at(0), track);
 }
 
 TEST(SignTracker, ShortSightingYieldsNoLimit) {

@@ -45,10 +45,17 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     double cost;
     std::size_t obs;
     std::size_t track;
+    bool before_weak;  // matched where the sign should be by the motion before the track's weak matches
+    bool weak;         // by the centre gate only
   };
   std::vector<Pair> pairs;
-  std::vector<cv::Rect2f> expected;
-  for (const auto& t : tracks_) expected.push_back(predicted(t, frame));
+  // A single misplaced box within the centre gate (a digital sign's panel proposed 30 px off, a board box
+  // three times as wide around it) used to continue the sign's track and redirect its motion, so the sign's
+  // next box started a new track and the two split its readings (unseen degraded seed 774: two digital
+  // signs read 35 and 70 four and three times over two tracks each, neither confirmed). The motion before
+  // such matches stays a second hypothesis for a few frames.
+  for (auto& t : tracks_)
+    if (t.before_weak && frame - t.before_weak->frame > 5) t.before_weak.reset();
   // The value a track has read most: an observation that reads it again is that sign. By boxes alone a
   // digital 55 was read 7 times over three track identities, a nearby box having taken the sign's track
   // (unseen digital seed 725, confirmed since). It cannot help in frames without a reading: a false box
@@ -66,28 +73,44 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
       // overlapping where it was last seen continues it (a nearby object had continued a digital sign's
       // 14-frame track past the 15-frame rule, confirming its value on the wrong box; an extrapolated box had
       // let another object continue a sign that had left the frame).
-      const bool stale = frame - tracks_[t].last_frame > 10;
+      const Track& track = tracks_[t];
+      const bool stale = frame - track.last_frame > 10;
       // ...and only a proposal of the same kind: a white-sign proposal at the frame edge where a digital
       // sign had left 18 frames before had continued the sign's track to 15 frames and confirmed its value.
-      if (stale && observations[o].kind != tracks_[t].kind) continue;
-      const double i = box_iou(observations[o].box, stale ? tracks_[t].box : expected[t]);
-      const double d = centre_distance(observations[o].box, expected[t]);
+      if (stale && observations[o].kind != track.kind) continue;
       // Fresh tracks first: a stale track of an object the sign now passes in front of had taken the sign's
       // next box from the sign's own track.
       const auto& reading = observations[o].reading;
       const double same_text =
           reading && reading->value_mph && leading[t] == *reading->value_mph ? config_.same_value_bonus : 0.0;
-      if (i >= config_.iou_gate)
-        pairs.push_back({(stale ? 2.0 : 0.0) + 1.0 - i - same_text, o, t});
-      else if (!stale && d <= config_.centre_gate)
-        pairs.push_back({1.0 + d - same_text, o, t});
+      std::optional<Pair> best;
+      const auto consider = [&](const Motion& m, bool before_weak) {
+        const cv::Rect2f expected = predicted(m, frame);
+        const double i = box_iou(observations[o].box, stale ? m.box : expected);
+        const double d = centre_distance(observations[o].box, expected);
+        // The motion before a weak match is the second choice: a sloppy LED-panel box around a digital sign
+        // had held its track, and the sign's own box, which the track had moved to, started a new one
+        // (unseen degraded seed 763: a digital 60 read three times on a track one frame short of 15).
+        const double fallback = before_weak ? 1.0 : 0.0;
+        std::optional<Pair> p;
+        if (i >= config_.iou_gate)
+          p = Pair{fallback + (stale ? 2.0 : 0.0) + 1.0 - i - same_text, o, t, before_weak, false};
+        else if (!stale && d <= config_.centre_gate)
+          p = Pair{fallback + 1.0 + d - same_text, o, t, before_weak, true};
+        if (p && (!best || p->cost < best->cost)) best = p;
+      };
+      consider(track.motion, false);
+      if (track.before_weak) consider(*track.before_weak, true);
+      if (best) pairs.push_back(*best);
     }
   }
   std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.cost < b.cost; });
+  std::vector<const Pair*> match(observations.size(), nullptr);
   for (const auto& p : pairs) {
     if (assigned[p.obs] >= 0 || taken[p.track]) continue;
     assigned[p.obs] = static_cast<int>(p.track);
     taken[p.track] = true;
+    match[p.obs] = &p;
   }
   for (std::size_t o = 0; o < observations.size(); ++o) {
     const auto& obs = observations[o];
@@ -115,17 +138,26 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
       t.kind = SignKind::kMessageBoard;
     if (t.kind == SignKind::kMessageBoard && t.digital_frames > t.board_frames)
       t.kind = SignKind::kDigitalSign;
-    if (t.frames > 0 && frame > t.last_frame) {
-      const float dt = static_cast<float>(frame - t.last_frame);
-      const cv::Point2f was(t.box.x + t.box.width / 2, t.box.y + t.box.height / 2);
+    if (const Pair* p = match[o]) {
+      if (p->before_weak) t.motion = *t.before_weak;
+      if (!p->weak)
+        t.before_weak.reset();
+      else if (!t.before_weak)
+        t.before_weak = t.motion;
+    }
+    Motion& m = t.motion;
+    if (t.frames > 0 && frame > m.frame) {
+      const float dt = static_cast<float>(frame - m.frame);
+      const cv::Point2f was(m.box.x + m.box.width / 2, m.box.y + m.box.height / 2);
       const cv::Point2f now(obs.box.x + obs.box.width / 2, obs.box.y + obs.box.height / 2);
       const float g =
-          std::clamp(std::pow(obs.box.height / std::max(1.0F, t.box.height), 1.0F / dt), 0.9F, 1.15F);
+          std::clamp(std::pow(obs.box.height / std::max(1.0F, m.box.height), 1.0F / dt), 0.9F, 1.15F);
       const bool first = t.frames == 1;
-      t.velocity = first ? (now - was) / dt : 0.5F * t.velocity + 0.5F * (now - was) / dt;
-      t.growth = first ? g : 0.5F * t.growth + 0.5F * g;
+      m.velocity = first ? (now - was) / dt : 0.5F * m.velocity + 0.5F * (now - was) / dt;
+      m.growth = first ? g : 0.5F * m.growth + 0.5F * g;
     }
-    t.box = obs.box;
+    m.box = obs.box;
+    m.frame = frame;
     t.last_frame = frame;
     if (new_frame || t.frames == 0) ++t.frames;
     if (obs.reading) {
@@ -154,12 +186,12 @@ std::map<int, int> SignTracker::value_counts(const std::vector<Vote>& votes) {
   return n;
 }
 
-cv::Rect2f SignTracker::predicted(const Track& t, std::int64_t frame) {
+cv::Rect2f SignTracker::predicted(const Motion& m, std::int64_t frame) {
   // Extrapolated for a few frames at most: beyond that the motion estimate is worth little.
-  const float dt = static_cast<float>(std::clamp<std::int64_t>(frame - t.last_frame, 0, 5));
-  const float g = std::pow(t.growth, dt);
-  const cv::Point2f c = cv::Point2f(t.box.x + t.box.width / 2, t.box.y + t.box.height / 2) + t.velocity * dt;
-  const float w = t.box.width * g, h = t.box.height * g;
+  const float dt = static_cast<float>(std::clamp<std::int64_t>(frame - m.frame, 0, 5));
+  const float g = std::pow(m.growth, dt);
+  const cv::Point2f c = cv::Point2f(m.box.x + m.box.width / 2, m.box.y + m.box.height / 2) + m.velocity * dt;
+  const float w = m.box.width * g, h = m.box.height * g;
   return {c.x - w / 2, c.y - h / 2, w, h};
 }
 

@@ -55,13 +55,21 @@ class SignTracker {
     float weight = 0.0F;
     bool limit_phrase = false;  // the reading itself said SPEED LIMIT (not a bare numeral)
   };
-  struct Track {
-    int id = 0;
+  // Where a track's sign was in `frame`, and its image motion per frame (centre, and size as a factor): an
+  // approached sign drifts outwards and grows quickly, so association compares detections with where the
+  // sign should be now, not where it was.
+  struct Motion {
     cv::Rect2f box;
-    // Image motion per frame (centre, and size as a factor): an approached sign drifts outwards and grows
-    // quickly, so association compares detections with where the sign should be now, not where it was.
     cv::Point2f velocity{0.0F, 0.0F};
     float growth = 1.0F;
+    std::int64_t frame = 0;
+  };
+  struct Track {
+    int id = 0;
+    Motion motion;
+    // The motion before the latest detections that continued the track only by the centre gate (no
+    // overlap with where the sign should be): a misplaced box must not carry the track away from its sign.
+    std::optional<Motion> before_weak;
     SignKind kind = SignKind::kStaticSign;
     int frames = 0;
     std::int64_t last_frame = 0;
@@ -75,7 +83,7 @@ class SignTracker {
     std::map<ReadingClass, int> decided;  // value already emitted per class
   };
   void decide(Track& t, std::int64_t frame, std::vector<SignDecision>& out) const;
-  static cv::Rect2f predicted(const Track& t, std::int64_t frame);
+  static cv::Rect2f predicted(const Motion& m, std::int64_t frame);
   static std::map<int, int> value_counts(const std::vector<Vote>& votes);  // how often each value was read
 
   SpeedConfirmConfig config_;
