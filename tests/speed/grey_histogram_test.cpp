@@ -29,5 +29,15 @@ TEST(GreyHistogram, CountsOnlyTheViewOfARegion) {
   EXPECT_EQ(h.percentile(0.05), 200);
 }
 
+TEST(GreyHistogram, CountsOnlyThePixelsOfAMask) {
+  const cv::Mat grey = three_levels();
+  cv::Mat mask = cv::Mat::zeros(grey.size(), CV_8U);
+  mask.rowRange(0, 2).setTo(255);  // 10 pixels at 20, 10 at 100
+  const GreyHistogram h(grey, mask);
+  EXPECT_EQ(h.percentile(0.50), 20);
+  EXPECT_EQ(h.percentile(0.51), 100);
+  EXPECT_EQ(h.percentile(1.00), 100);
+}
+
 }  // namespace
 }  // namespace workzone

@@ -34,18 +34,18 @@ LoadedModels load_models() {
 }
 
 // Amber dot-matrix text: every lit pixel of a small Hershey bitmap becomes an LED dot.
-cv::Mat led_board(const std::string& text) {
+cv::Mat led_board(const std::string& text, cv::Scalar led = {0, 170, 255}, cv::Scalar black = {15, 15, 15}) {
   int base = 0;
   const cv::Size size = cv::getTextSize(text, cv::FONT_HERSHEY_PLAIN, 1.0, 1, &base);
   cv::Mat bitmap = cv::Mat::zeros(size.height + base + 4, size.width + 4, CV_8U);
   cv::putText(bitmap, text, cv::Point(2, size.height + 2), cv::FONT_HERSHEY_PLAIN, 1.0, cv::Scalar(255), 1);
   const int pitch = 6;
-  cv::Mat board(bitmap.rows * pitch + 24, bitmap.cols * pitch + 24, CV_8UC3, cv::Scalar(15, 15, 15));
+  cv::Mat board(bitmap.rows * pitch + 24, bitmap.cols * pitch + 24, CV_8UC3, black);
   for (int y = 0; y < bitmap.rows; ++y)
     for (int x = 0; x < bitmap.cols; ++x)
       if (bitmap.at<uchar>(y, x) > 0)
-        cv::circle(board, cv::Point(12 + x * pitch + pitch / 2, 12 + y * pitch + pitch / 2), 2,
-                   cv::Scalar(0, 170, 255), cv::FILLED, cv::LINE_AA);
+        cv::circle(board, cv::Point(12 + x * pitch + pitch / 2, 12 + y * pitch + pitch / 2), 2, led,
+                   cv::FILLED, cv::LINE_AA);
   return board;
 }
 
@@ -131,6 +131,31 @@ TEST(Led, BoardLinesAreReadOneByOne) {
   auto none = reader.read_led_board(cv::Mat(80, 120, CV_8UC3, cv::Scalar(240, 240, 240)));
   ASSERT_TRUE(none);
   EXPECT_FALSE(none->has_value());
+}
+
+// At night a board's amber dots are dimmer (grey ~70) than the sky a crop holds beside its mast (~140): the
+// lines are the lit dots inside the panel, not the strips of sky its bounding box also covers.
+TEST(Led, NightBoardLinesAreItsLitDotsNotTheSkyAroundIt) {
+  REQUIRE_MODELS();
+  auto models = load_models();
+  ASSERT_TRUE(models.ocr) << models.error;
+  SignReader reader(*models.ocr, OcrConfig{});
+  const cv::Scalar amber(0, 60, 110), black(7, 7, 7);
+  const cv::Mat top = led_board("SPEED", amber, black), bottom = led_board("LIMIT", amber, black);
+  cv::Mat panel(top.rows + bottom.rows, std::max(top.cols, bottom.cols), CV_8UC3, black);
+  top.copyTo(panel(cv::Rect((panel.cols - top.cols) / 2, 0, top.cols, top.rows)));
+  bottom.copyTo(panel(cv::Rect((panel.cols - bottom.cols) / 2, top.rows, bottom.cols, bottom.rows)));
+  const int mast = panel.rows / 2;
+  cv::Mat crop(panel.rows + mast + 20, panel.cols + 40, CV_8UC3, cv::Scalar(150, 140, 130));  // lit night sky
+  panel.copyTo(crop(cv::Rect(20, 10, panel.cols, panel.rows)));
+  crop(cv::Rect(20 + panel.cols / 2 - panel.cols / 10, 10 + panel.rows, panel.cols / 5, mast)).setTo(black);
+
+  auto legend = reader.read_led_board(crop);
+  ASSERT_TRUE(legend) << legend.error().message;
+  ASSERT_TRUE(legend->has_value());
+  ASSERT_EQ((*legend)->lines.size(), 2U) << (*legend)->text;
+  EXPECT_EQ(compact((*legend)->text), "SPEEDLIMIT");
+  EXPECT_TRUE((*legend)->parsed.limit_phrase);
 }
 
 // Measures which reconstruction reads banded LED text best; prints the table used to choose the default.

@@ -17,6 +17,16 @@ class GreyHistogram {
       for (int x = 0; x < grey.cols; ++x) ++counts_[p[x]];
     }
   }
+  /// Only the pixels where the 8-bit `mask` (the size of `grey`) is non-zero.
+  GreyHistogram(const cv::Mat& grey, const cv::Mat& mask) {
+    CV_Assert(mask.type() == CV_8U && mask.size() == grey.size());
+    for (int y = 0; y < grey.rows; ++y) {
+      const auto* p = grey.ptr<uchar>(y);
+      const auto* m = mask.ptr<uchar>(y);
+      for (int x = 0; x < grey.cols; ++x)
+        if (m[x] != 0) ++counts_[p[x]], ++total_;
+    }
+  }
   /// The lowest level with at least `fraction` of the pixels at or below it.
   int percentile(double fraction) const {
     const auto need = static_cast<long>(std::ceil(fraction * static_cast<double>(total_)));

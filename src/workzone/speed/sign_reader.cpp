@@ -5,6 +5,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "workzone/speed/grey_histogram.hpp"
+
 namespace workzone {
 namespace {
 
@@ -151,9 +153,20 @@ std::vector<cv::Rect> led_text_lines(const cv::Mat& crop) {
                        stats.at<int>(best, cv::CC_STAT_WIDTH), stats.at<int>(best, cv::CC_STAT_HEIGHT));
   const cv::Mat bgr = crop(panel);
   const cv::Mat grey = full_grey(panel);
+  // The panel's own pixels: its component with the lit text inside it filled in. Its bounding box also
+  // holds scenery beside the board's corners or mast, and at night that sky (grey 110-150) is brighter than
+  // amber LEDs (60-100 on a black of ~7): a threshold taken over the box made the sky the "text lines", and
+  // a legible SPEED LIMIT board 60-90 px tall read as "".
+  cv::Mat face = cv::Mat::zeros(panel.size(), CV_8U);
+  std::vector<std::vector<cv::Point>> outline;
+  cv::findContours(labels(panel) == best, outline, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  cv::drawContours(face, outline, -1, cv::Scalar(255), cv::FILLED);
   double max_v = 0;
-  cv::minMaxLoc(grey, nullptr, &max_v);
-  const cv::Mat lit = grey > std::max(90.0, 0.5 * max_v);
+  cv::minMaxLoc(grey, nullptr, &max_v, nullptr, nullptr, face);
+  // Lit is relative to the panel's black (its 25th percentile) and to its brightest dots, with a floor
+  // above the noise of an unlit panel.
+  const double black = GreyHistogram(grey, face).percentile(0.25);
+  const cv::Mat lit = (grey > std::max({40.0, black + 30.0, 0.5 * max_v})) & face;
   // A board line is 7 dot rows on a 9-row pitch and a two-line board ~20 pitches tall: closing over about
   // a pitch joins a glyph's dot rows but not the two-pitch gap between lines.
   const double pitch = bgr.rows / 20.0;
