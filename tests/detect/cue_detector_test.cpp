@@ -13,6 +13,7 @@
 #include "workzone/config/config.hpp"
 #include "workzone/detect/cue_detector.hpp"
 #include "workzone/detect/detector_factory.hpp"
+#include "workzone/detect/perception_io.hpp"
 #include "workzone/temporal/cue_score.hpp"
 
 using namespace workzone;
@@ -148,6 +149,38 @@ TEST(CueDetector, NewObjectsScoreLowerUntilTheyPersist) {
   if (d4) {
     EXPECT_LT(d4->score, d3->score * 0.6F);
   }
+}
+
+// A device missed for a frame is still reported at its last box, marked as coasted, and a perception trace
+// keeps the mark (the speed stage must not take that box for where a sign is now).
+TEST(CueDetector, AMissedDeviceIsReportedAsCoasted) {
+  cv::Mat img = road_scene();
+  const cv::Mat empty = img.clone();
+  draw_cone(img, 520, 360, 90);
+  CueDetector detector;
+  const auto seen = detect_steady(detector, img);
+  const Detection* d = best_of(seen, "Cone");
+  ASSERT_NE(d, nullptr);
+  EXPECT_FALSE(d->coasted);
+  const auto missed = detector.detect(empty);
+  ASSERT_TRUE(missed);
+  const Detection* c = best_of(*missed, "Cone");
+  ASSERT_NE(c, nullptr);
+  EXPECT_TRUE(c->coasted);
+  EXPECT_EQ(c->box, d->box);
+
+  auto replayed = parse_perception_line(format_perception_line({7, 0.2, *missed, std::nullopt}), "trace:1");
+  ASSERT_TRUE(replayed) << replayed.error().message;
+  const Detection* r = best_of(replayed->detections, "Cone");
+  ASSERT_NE(r, nullptr);
+  EXPECT_TRUE(r->coasted);
+  auto bad = parse_perception_line(
+      R"({"frame":1,"time_sec":0.1,"detections":[{"class":"Cone","score":0.5,"box":[0,0,1,1],"coasted":1}]})",
+      "trace:2");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("trace:2: detections[0]: \"coasted\" must be true or false"),
+            std::string::npos)
+      << bad.error().message;
 }
 
 TEST(CueDetector, RejectsARedCarWithTailLights) {

@@ -20,6 +20,8 @@ struct Detection {
   std::string class_name;  // ROADWork class name, e.g. "Cone"
   float score = 0.0F;      // in [0, 1]
   cv::Rect2f box;          // x, y, width, height
+  // Not seen in this frame: a device the detector tracks, reported at its last box for a frame or two.
+  bool coasted = false;
 };
 
 /// Everything the temporal stages need about one processed frame; also the replay (JSONL) record.

@@ -33,6 +33,7 @@ struct Candidate {
   Family family = kChannel;
   cv::Rect box;  // processing resolution
   double base = 0.0;
+  bool coasted = false;
 };
 
 struct Track {
@@ -537,7 +538,7 @@ Result<std::vector<Detection>> CueDetector::detect(const cv::Mat& bgr) {
   if (c.emit_regulatory_signs) m.regulatory_candidates(candidates);
 
   const std::vector<double> factor = m.persistence(candidates);
-  for (const Track& t : m.coasting) candidates.push_back({t.cls, t.family, t.box, t.score});
+  for (const Track& t : m.coasting) candidates.push_back({t.cls, t.family, t.box, t.score, true});
   std::vector<Detection> out;
   for (std::size_t i = 0; i < candidates.size(); ++i) {
     const double score = std::clamp(candidates[i].base * (i < factor.size() ? factor[i] : 1.0), 0.0, 1.0);
@@ -545,7 +546,8 @@ Result<std::vector<Detection>> CueDetector::detect(const cv::Mat& bgr) {
     const cv::Rect& b = candidates[i].box;
     out.push_back({candidates[i].cls, static_cast<float>(score),
                    cv::Rect2f(static_cast<float>(b.x * sx), static_cast<float>(b.y * sy),
-                              static_cast<float>(b.width * sx), static_cast<float>(b.height * sy))});
+                              static_cast<float>(b.width * sx), static_cast<float>(b.height * sy)),
+                   candidates[i].coasted});
   }
   return out;
 }

@@ -57,6 +57,10 @@ Result<FramePerception> parse_perception_line(const std::string& line, const std
                      y2 = b[3].get<float>();
           det.box = cv::Rect2f(x1, y1, x2 - x1, y2 - y1);
         }
+        if (d.contains("coasted")) {
+          if (!d["coasted"].is_boolean()) return fail(at + ": \"coasted\" must be true or false");
+          det.coasted = d["coasted"].get<bool>();
+        }
         p.detections.push_back(std::move(det));
       }
     }
@@ -72,9 +76,11 @@ std::string format_perception_line(const FramePerception& p) {
   j["time_sec"] = p.time_sec;
   json dets = json::array();
   for (const Detection& d : p.detections) {
-    dets.push_back({{"class", d.class_name},
-                    {"score", d.score},
-                    {"box", {d.box.x, d.box.y, d.box.x + d.box.width, d.box.y + d.box.height}}});
+    json det = {{"class", d.class_name},
+                {"score", d.score},
+                {"box", {d.box.x, d.box.y, d.box.x + d.box.width, d.box.y + d.box.height}}};
+    if (d.coasted) det["coasted"] = true;
+    dets.push_back(std::move(det));
   }
   j["detections"] = std::move(dets);
   if (p.clip) j["clip"] = *p.clip;
