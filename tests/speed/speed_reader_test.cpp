@@ -73,14 +73,15 @@ TEST(SpeedCandidates, DarkLowerHalfMakesADigitalSign) {
   EXPECT_FLOAT_EQ(c[2].box.width, 50.0F) << "boxes are clipped to the frame";
 }
 
-// The detector's coasted box is where a sign was a frame or two ago: it is no candidate.
-TEST(SpeedCandidates, CoastedDetectionsAreNoCandidates) {
+// The detector's coasted box is where a sign was a frame or two ago, and its candidate says so.
+TEST(SpeedCandidates, CoastedDetectionsStayMarked) {
   const cv::Mat frame(200, 300, CV_8UC3, cv::Scalar(90, 120, 90));
   const std::vector<Detection> dets = {{"Regulatory Sign", 0.9F, cv::Rect2f(20, 20, 60, 90), true},
                                        {"Regulatory Sign", 0.9F, cv::Rect2f(150, 20, 60, 90), false}};
   const auto c = speed_candidates(dets, frame);
-  ASSERT_EQ(c.size(), 1U);
-  EXPECT_FLOAT_EQ(c[0].box.x, 150.0F);
+  ASSERT_EQ(c.size(), 2U);
+  EXPECT_TRUE(c[0].coasted);
+  EXPECT_FALSE(c[1].coasted);
 }
 
 TEST(SpeedReader, MissingModelsAreAnError) {

@@ -299,6 +299,38 @@ TEST(SignTracker, ATrackThatMovedToABoxStaysWithItWhileItIsSeen) {
   EXPECT_NE(ids.at(0), track);
 }
 
+// The detector misses a fast-growing sign for two frames and reports it at its old box meanwhile; in the
+// second frame the sign's own box is proposed beside that box. The own box keeps the track, the old one
+// continues nothing, and both frames count towards the 15 (the sign is confirmed at frame 14).
+TEST(SignTracker, ACoastedBoxCountsTheFrameButTheSignsOwnBoxKeepsTheTrack) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  const auto sign_box = [](int f) {
+    const float h = 40.0F * std::pow(1.06F, static_cast<float>(f)), w = 0.7F * h;
+    return cv::Rect2f(500.0F + 12.0F * static_cast<float>(f) - w / 2,
+                      200.0F - 3.0F * static_cast<float>(f) - h / 2, w, h);
+  };
+  std::vector<int> ids;
+  std::vector<SignDecision> all;
+  int sign = -1;
+  for (int f = 0; f < 18; ++f) {
+    std::optional<SpeedText> r;
+    if (f % 3 == 0) r = text("SPEED LIMIT 35", SignColour::kWhite, SignKind::kR2_1);
+    std::vector<SignObservation> obs;
+    if (f == 12 || f == 13) obs.push_back({sign_box(11), SignKind::kR2_1, {}, 0.0F, true});
+    if (f != 12) obs.push_back({sign_box(f), SignKind::kR2_1, r, 0.9F});
+    for (auto& d : tracker.update(f, obs, &ids)) all.push_back(d);
+    if (f == 0) sign = ids.at(0);
+    EXPECT_EQ(ids.back(), sign) << "frame " << f;
+    if (f == 13) {
+      EXPECT_EQ(ids.at(0), -1) << "the coasted box continues no track once the sign's own box has it";
+    }
+  }
+  ASSERT_EQ(all.size(), 1U);
+  EXPECT_EQ(all[0].value_mph, 35);
+  EXPECT_EQ(all[0].track_id, sign);
+  EXPECT_EQ(all[0].frame, 14);
+}
+
 TEST(SignTracker, ShortSightingYieldsNoLimit) {
   SignTracker tracker(SpeedConfirmConfig{});
   for (int f = 0; f < 10; ++f)

@@ -84,6 +84,15 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
       const double same_text =
           reading && reading->value_mph && leading[t] == *reading->value_mph ? config_.same_value_bonus : 0.0;
       std::optional<Pair> best;
+      if (observations[o].coasted) {
+        // The detector's box of a frame or two before continues the track it was last seen on, and only
+        // after every box seen in this frame has had its pick: a growing R2-1 35 near the end of its pass
+        // kept its track on such a box, and its own box, proposed beside it, started a second track that
+        // took the last three readings (unseen degraded seed 786: 35 read three times on each track).
+        const double i = box_iou(observations[o].box, track.motion.box);
+        if (!stale && i >= config_.iou_gate) pairs.push_back({10.0 + 1.0 - i, o, t, false, false});
+        continue;
+      }
       const auto consider = [&](const Motion& m, bool before_weak) {
         const cv::Rect2f expected = predicted(m, frame);
         const double i = box_iou(observations[o].box, stale ? m.box : expected);
@@ -112,8 +121,28 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     taken[p.track] = true;
     match[p.obs] = &p;
   }
+  const auto record_reading = [](Track& t, const SignObservation& obs) {
+    if (!obs.reading) return;
+    const SpeedText& r = *obs.reading;
+    t.limit_phrase |= r.limit_phrase;
+    t.silent_reads = r.value_mph || r.limit_phrase ? 0 : t.silent_reads + 1;
+    if (r.limit_phrase) t.phrase_weight += obs.confidence;
+    t.advisory_phrase |= r.advisory_phrase;
+    if (r.value_mph)
+      t.votes.push_back({*r.value_mph, r.cls, r.condition, std::max(0.05F, obs.confidence), r.limit_phrase});
+  };
   for (std::size_t o = 0; o < observations.size(); ++o) {
     const auto& obs = observations[o];
+    if (obs.coasted) {
+      // It counts the frame (the sign is still there, the detector missed it) but neither moves the track
+      // nor starts one.
+      if (assigned[o] < 0) continue;
+      Track& t = tracks_[static_cast<std::size_t>(assigned[o])];
+      if (new_frame) ++t.frames;
+      record_reading(t, obs);
+      decide(t, frame, out);
+      continue;
+    }
     if (assigned[o] < 0) {
       Track t;
       t.id = next_id_++;
@@ -160,21 +189,12 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     m.frame = frame;
     t.last_frame = frame;
     if (new_frame || t.frames == 0) ++t.frames;
-    if (obs.reading) {
-      const SpeedText& r = *obs.reading;
-      t.limit_phrase |= r.limit_phrase;
-      t.silent_reads = r.value_mph || r.limit_phrase ? 0 : t.silent_reads + 1;
-      if (r.limit_phrase) t.phrase_weight += obs.confidence;
-      t.advisory_phrase |= r.advisory_phrase;
-      if (r.value_mph)
-        t.votes.push_back(
-            {*r.value_mph, r.cls, r.condition, std::max(0.05F, obs.confidence), r.limit_phrase});
-    }
+    record_reading(t, obs);
     decide(t, frame, out);
   }
   if (ids) {
     ids->clear();
-    for (int a : assigned) ids->push_back(tracks_[static_cast<std::size_t>(a)].id);
+    for (int a : assigned) ids->push_back(a < 0 ? -1 : tracks_[static_cast<std::size_t>(a)].id);
   }
   std::erase_if(tracks_, [&](const Track& t) { return frame - t.last_frame > config_.max_missed_frames; });
   return out;

@@ -21,6 +21,9 @@ struct SignObservation {
   SignKind kind = SignKind::kStaticSign;
   std::optional<SpeedText> reading;
   float confidence = 0.0F;  // OCR confidence of the reading
+  // Where the sign was a frame or two before (the detector's coasted box): it counts the frame for the
+  // track it continues but neither moves it nor starts one.
+  bool coasted = false;
 };
 
 /// A track's confirmed meaning, emitted once per track and class.
@@ -40,7 +43,8 @@ class SignTracker {
   explicit SignTracker(SpeedConfirmConfig config) : config_(config) {}
 
   /// Associates this frame's observations with tracks (greedy by IoU, then centre distance) and returns
-  /// the decisions that became confirmed in this frame. `ids`, when given, receives each observation's track.
+  /// the decisions that became confirmed in this frame. `ids`, when given, receives each observation's track
+  /// (-1 for a coasted box that continues none).
   /// `new_frame` false adds late readings to a frame already counted (the frame counts stay).
   std::vector<SignDecision> update(std::int64_t frame, const std::vector<SignObservation>& observations,
                                    std::vector<int>* ids = nullptr, bool new_frame = true);

@@ -53,11 +53,6 @@ std::vector<SpeedCandidate> speed_candidates(const std::vector<Detection>& detec
   std::vector<SpeedCandidate> out;
   const cv::Rect2f bounds(0.0F, 0.0F, static_cast<float>(frame.cols), static_cast<float>(frame.rows));
   for (const auto& d : detections) {
-    // A coasted box is where the sign was, not where it is: a growing R2-1 35 near the end of its pass kept
-    // its track on the detector's box of two frames before, and its own box, proposed beside it, started a
-    // second track that took the last three readings (unseen degraded seed 786: 35 read three times on
-    // each, neither confirmed). Without it the sign's proposals continue the track.
-    if (d.coasted) continue;
     auto kind = candidate_kind(d.class_name);
     if (!kind) continue;
     const cv::Rect2f box = d.box & bounds;
@@ -70,7 +65,7 @@ std::vector<SpeedCandidate> speed_candidates(const std::vector<Detection>& detec
       const cv::Rect r = lower & cv::Rect(0, 0, frame.cols, frame.rows);
       if (r.area() >= 4 && dark_fraction(frame(r)) > 0.55) *kind = SignKind::kDigitalSign;
     }
-    out.push_back({box, *kind});
+    out.push_back({box, *kind, d.coasted});
   }
   return out;
 }

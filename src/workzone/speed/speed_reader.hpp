@@ -21,6 +21,7 @@ namespace workzone {
 struct SpeedCandidate {
   cv::Rect2f box;
   SignKind kind = SignKind::kStaticSign;
+  bool coasted = false;  // the detector's box of a frame or two before (Detection::coasted)
 };
 
 /// Maps detector classes to the kind of sign the crop shows; nullopt for classes that carry no text.

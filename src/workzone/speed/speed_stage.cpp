@@ -70,8 +70,9 @@ SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image,
   std::vector<SpeedCandidate> candidates = speed_candidates(p.detections, image);
   const auto covered_by = [&](const cv::Rect2f& box) {
     const cv::Point2f c(box.x + box.width / 2, box.y + box.height / 2);
+    // A coasted box does not cover: the sign has moved on from it, and its own proposal is its position.
     for (const auto& d : candidates)
-      if (box_iou(d.box, box) > 0.2 || d.box.contains(c)) return true;
+      if (!d.coasted && (box_iou(d.box, box) > 0.2 || d.box.contains(c))) return true;
     return false;
   };
   // LED boards no detector proposed (dark panels with lit dots) are read as message boards.
@@ -139,7 +140,7 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
   for (std::size_t i = 0; i < candidates.size(); ++i) {
     if (candidates[i].box.height < 0.75 * config_.min_candidate_px) continue;
     obs_of[i] = static_cast<int>(obs.size());
-    obs.push_back({candidates[i].box, candidates[i].kind, std::nullopt, 0.0F});
+    obs.push_back({candidates[i].box, candidates[i].kind, std::nullopt, 0.0F, candidates[i].coasted});
   }
   const auto attach = [&](std::size_t i, const SpeedReading& r) {
     if (!obs[i].reading) {
@@ -218,12 +219,14 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
   std::vector<int> ids;
   const std::vector<SignDecision> decisions = tracker_.update(p.frame, obs, &ids, new_frame);
   for (std::size_t k = 0; k < reading_obs.size(); ++k)
-    out.readings[k]["track_id"] = reading_obs[k] >= 0 && static_cast<std::size_t>(reading_obs[k]) < ids.size()
+    out.readings[k]["track_id"] = reading_obs[k] >= 0 &&
+                                          static_cast<std::size_t>(reading_obs[k]) < ids.size() &&
+                                          ids[static_cast<std::size_t>(reading_obs[k])] >= 0
                                       ? nlohmann::json(ids[static_cast<std::size_t>(reading_obs[k])])
                                       : nlohmann::json(nullptr);
 
   for (std::size_t i = 0; i < obs.size() && i < ids.size(); ++i) {
-    if (!obs[i].reading || obs[i].reading->cue == ZoneCue::kNone) continue;
+    if (ids[i] < 0 || !obs[i].reading || obs[i].reading->cue == ZoneCue::kNone) continue;
     const int cue = static_cast<int>(obs[i].reading->cue);
     if (!cues_emitted_.insert({ids[i], cue}).second) continue;
     // Zone cues from text are reported only; the temporal state machine is driven by the detector's cues.
