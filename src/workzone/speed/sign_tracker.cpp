@@ -78,8 +78,6 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
       // ...and only a proposal of the same kind: a white-sign proposal at the frame edge where a digital
       // sign had left 18 frames before had continued the sign's track to 15 frames and confirmed its value.
       if (stale && observations[o].kind != track.kind) continue;
-      // Fresh tracks first: a stale track of an object the sign now passes in front of had taken the sign's
-      // next box from the sign's own track.
       const auto& reading = observations[o].reading;
       const double same_text =
           reading && reading->value_mph && leading[t] == *reading->value_mph ? config_.same_value_bonus : 0.0;
@@ -102,6 +100,8 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
         // (unseen degraded seed 763: a digital 60 read three times on a track one frame short of 15).
         const double fallback = before_weak ? 1.0 : 0.0;
         std::optional<Pair> p;
+        // Fresh tracks first: a stale track of an object the sign now passes in front of had taken the sign's
+        // next box from the sign's own track.
         if (i >= config_.iou_gate)
           p = Pair{fallback + (stale ? 2.0 : 0.0) + 1.0 - i - same_text, o, t, before_weak, false};
         else if (!stale && d <= config_.centre_gate)
