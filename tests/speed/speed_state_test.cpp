@@ -331,6 +331,27 @@ TEST(SignTracker, ACoastedBoxCountsTheFrameButTheSignsOwnBoxKeepsTheTrack) {
   EXPECT_EQ(all[0].frame, 14);
 }
 
+TEST(SignTracker, ABoxBesideACoastedSignDoesNotTakeItsTrack) {
+  // Fresh degraded seed 785: a board first proposed beside a regulatory sign the detector had just missed,
+  // inside the centre gate of the sign's track but not overlapping it.
+  SignTracker tracker(SpeedConfirmConfig{});
+  const cv::Rect2f sign(669, 197, 35, 40), board(596, 166, 90, 46);
+  std::vector<int> ids;
+  int sign_id = -1;
+  for (int f = 0; f < 10; ++f) {
+    tracker.update(f, {{sign, SignKind::kR2_1, {}, 0.0F}}, &ids);
+    sign_id = ids.at(0);
+  }
+  for (int f = 10; f < 12; ++f) {
+    tracker.update(f, {{sign, SignKind::kR2_1, {}, 0.0F, true}, {board, SignKind::kMessageBoard, {}, 0.0F}},
+                   &ids);
+    ASSERT_EQ(ids.size(), 2U);
+    EXPECT_EQ(ids[0], sign_id) << "frame " << f << ": the coasted box keeps the sign's track";
+    EXPECT_NE(ids[1], sign_id) << "frame " << f << ": the board is another object";
+    EXPECT_GE(ids[1], 0);
+  }
+}
+
 TEST(SignTracker, ShortSightingYieldsNoLimit) {
   SignTracker tracker(SpeedConfirmConfig{});
   for (int f = 0; f < 10; ++f)

@@ -83,12 +83,17 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
           reading && reading->value_mph && leading[t] == *reading->value_mph ? config_.same_value_bonus : 0.0;
       std::optional<Pair> best;
       if (observations[o].coasted) {
-        // The detector's box of a frame or two before continues the track it was last seen on, and only
-        // after every box seen in this frame has had its pick: a growing R2-1 35 near the end of its pass
-        // kept its track on such a box, and its own box, proposed beside it, started a second track that
-        // took the last three readings (unseen degraded seed 786: 35 read three times on each track).
+        // The detector's box of a frame or two before continues the track it was last seen on, after every
+        // box seen in this frame that overlaps where a track should be: a growing R2-1 35 near the end of its
+        // pass kept its track on such a box, and its own box, proposed beside it, started a second track
+        // that took the last three readings (unseen degraded seed 786: 35 read three times on each track).
+        // It still comes before the boxes matched by the centre gate only: a board first proposed beside a
+        // regulatory sign the detector had just missed took that sign's track, so the board's first
+        // "LIMIT" reading counted for the wrong sign (fresh degraded seed 785: its 50 was no longer
+        // confirmed).
         const double i = box_iou(observations[o].box, track.motion.box);
-        if (!stale && i >= config_.iou_gate) pairs.push_back({10.0 + 1.0 - i, o, t, false, false});
+        if (!stale && i >= config_.iou_gate)
+          pairs.push_back({1.01 - config_.iou_gate + 0.1 * (1.0 - i), o, t, false, false});
         continue;
       }
       const auto consider = [&](const Motion& m, bool before_weak) {
