@@ -352,6 +352,23 @@ TEST(SignTracker, ABoxBesideACoastedSignDoesNotTakeItsTrack) {
   }
 }
 
+TEST(SignTracker, TheSignsOwnBoxFurtherOnStillTakesItsTrackFromACoastedBox) {
+  // Dev degraded seed 25: near the end of its pass an R2-1 moved on faster than its track predicted, and
+  // its new box matched by the centre gate only, beside the detector's coasted box of the frame before.
+  SignTracker tracker(SpeedConfirmConfig{});
+  const cv::Rect2f was(700, 120, 60, 80), now(745, 105, 60, 80);
+  std::vector<int> ids;
+  int sign_id = -1;
+  for (int f = 0; f < 10; ++f) {
+    tracker.update(f, {{was, SignKind::kR2_1, {}, 0.0F}}, &ids);
+    sign_id = ids.at(0);
+  }
+  tracker.update(10, {{was, SignKind::kR2_1, {}, 0.0F, true}, {now, SignKind::kR2_1, {}, 0.0F}}, &ids);
+  ASSERT_EQ(ids.size(), 2U);
+  EXPECT_EQ(ids[1], sign_id);
+  EXPECT_EQ(ids[0], -1);
+}
+
 TEST(SignTracker, ShortSightingYieldsNoLimit) {
   SignTracker tracker(SpeedConfirmConfig{});
   for (int f = 0; f < 10; ++f)

@@ -40,6 +40,7 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
   std::vector<SignDecision> out;
   std::vector<int> assigned(observations.size(), -1);
   std::vector<bool> taken(tracks_.size(), false);
+  std::vector<bool> claimed_by_coasted(tracks_.size(), false);
   // Greedy association, best pairs first: IoU when boxes overlap, centre distance otherwise.
   struct Pair {
     double cost;
@@ -83,17 +84,15 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
           reading && reading->value_mph && leading[t] == *reading->value_mph ? config_.same_value_bonus : 0.0;
       std::optional<Pair> best;
       if (observations[o].coasted) {
-        // The detector's box of a frame or two before continues the track it was last seen on, after every
-        // box seen in this frame that overlaps where a track should be: a growing R2-1 35 near the end of its
-        // pass kept its track on such a box, and its own box, proposed beside it, started a second track
-        // that took the last three readings (unseen degraded seed 786: 35 read three times on each track).
-        // It still comes before the boxes matched by the centre gate only: a board first proposed beside a
-        // regulatory sign the detector had just missed took that sign's track, so the board's first
-        // "LIMIT" reading counted for the wrong sign (fresh degraded seed 785: its 50 was no longer
-        // confirmed).
+        // The detector's box of a frame or two before continues the track it was last seen on, and only
+        // after every box seen in this frame has had its pick: a growing R2-1 35 near the end of its pass
+        // kept its track on such a box, and its own box, proposed beside it, started a second track that
+        // took the last three readings (unseen degraded seed 786: 35 read three times on each track).
         const double i = box_iou(observations[o].box, track.motion.box);
-        if (!stale && i >= config_.iou_gate)
-          pairs.push_back({1.01 - config_.iou_gate + 0.1 * (1.0 - i), o, t, false, false});
+        if (!stale && i >= config_.iou_gate) {
+          pairs.push_back({10.0 + 1.0 - i, o, t, false, false});
+          claimed_by_coasted[t] = true;
+        }
         continue;
       }
       const auto consider = [&](const Motion& m, bool before_weak) {
@@ -122,6 +121,15 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
   std::vector<const Pair*> match(observations.size(), nullptr);
   for (const auto& p : pairs) {
     if (assigned[p.obs] >= 0 || taken[p.track]) continue;
+    // A box matched by the centre gate alone does not take a track that the detector's coasted box still
+    // claims when it is an LED proposal next to a white sign's track or the reverse: a board first proposed
+    // beside a regulatory sign the detector had just missed took that sign's track, and the board's first
+    // "LIMIT" reading counted for the wrong sign (fresh degraded seed 785: its 50 was no longer confirmed).
+    // Within a family it still does: there it is more often the sign's own box, moved on faster than its
+    // motion predicts (dev degraded seed 25's R2-1 35 got its 15th frame from such a box).
+    if (p.weak && claimed_by_coasted[p.track] &&
+        is_led(observations[p.obs].kind) != is_led(tracks_[p.track].kind))
+      continue;
     assigned[p.obs] = static_cast<int>(p.track);
     taken[p.track] = true;
     match[p.obs] = &p;
