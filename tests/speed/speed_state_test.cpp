@@ -42,6 +42,13 @@ std::vector<SignDecision> see_static_sign_read(SignTracker& tracker,
   return out;
 }
 
+// Frames 0-9 of an R2-1 standing still at `box`, unread; returns its track id.
+int track_still_r2_1(SignTracker& tracker, const cv::Rect2f& box) {
+  std::vector<int> ids;
+  for (int f = 0; f < 10; ++f) tracker.update(f, {{box, SignKind::kR2_1, {}, 0.0F}}, &ids);
+  return ids.at(0);
+}
+
 TEST(SignTracker, ConfirmsStaticSignAfterFifteenFramesWithAgreement) {
   SignTracker tracker(SpeedConfirmConfig{});
   std::vector<SignDecision> all;
@@ -336,12 +343,8 @@ TEST(SignTracker, ABoxBesideACoastedSignDoesNotTakeItsTrack) {
   // inside the centre gate of the sign's track but not overlapping it.
   SignTracker tracker(SpeedConfirmConfig{});
   const cv::Rect2f sign(669, 197, 35, 40), board(596, 166, 90, 46);
+  const int sign_id = track_still_r2_1(tracker, sign);
   std::vector<int> ids;
-  int sign_id = -1;
-  for (int f = 0; f < 10; ++f) {
-    tracker.update(f, {{sign, SignKind::kR2_1, {}, 0.0F}}, &ids);
-    sign_id = ids.at(0);
-  }
   for (int f = 10; f < 12; ++f) {
     tracker.update(f, {{sign, SignKind::kR2_1, {}, 0.0F, true}, {board, SignKind::kMessageBoard, {}, 0.0F}},
                    &ids);
@@ -357,12 +360,8 @@ TEST(SignTracker, TheSignsOwnBoxFurtherOnStillTakesItsTrackFromACoastedBox) {
   // its new box matched by the centre gate only, beside the detector's coasted box of the frame before.
   SignTracker tracker(SpeedConfirmConfig{});
   const cv::Rect2f was(700, 120, 60, 80), now(745, 105, 60, 80);
+  const int sign_id = track_still_r2_1(tracker, was);
   std::vector<int> ids;
-  int sign_id = -1;
-  for (int f = 0; f < 10; ++f) {
-    tracker.update(f, {{was, SignKind::kR2_1, {}, 0.0F}}, &ids);
-    sign_id = ids.at(0);
-  }
   tracker.update(10, {{was, SignKind::kR2_1, {}, 0.0F, true}, {now, SignKind::kR2_1, {}, 0.0F}}, &ids);
   ASSERT_EQ(ids.size(), 2U);
   EXPECT_EQ(ids[1], sign_id);
