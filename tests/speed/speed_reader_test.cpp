@@ -376,5 +376,37 @@ TEST(SpeedEval, CountsWrongValuesAdvisoryAndMisses) {
   EXPECT_NE(speed_eval_markdown(*r).find("| 55 | 35 | 1 |"), std::string::npos);
 }
 
+// Three board passes: one read, one whose value phase is never legible (rightly unread), one showing both
+// phases but missed. Of the passes showing both phases, one of two was read.
+TEST(SpeedEval, CountsBoardPassesShowingBothPhasesApart) {
+  const auto board = [](int id, int x, std::vector<int> phases) {
+    return nlohmann::json{{"id", id},
+                          {"kind", "message_board"},
+                          {"value_mph", 45},
+                          {"regulatory", true},
+                          {"first_legible_frame", 10},
+                          {"legible_phase_frames", phases},
+                          {"boxes", {{20, x, 100, 60, 30}}}};
+  };
+  const nlohmann::json truth = {
+      {"fps", 30.0}, {"signs", {board(0, 100, {12, 9}), board(1, 300, {39, 0}), board(2, 500, {3, 20})}}};
+  const std::vector<nlohmann::json> events = {{{"type", "speed_sign"},
+                                               {"frame", 20},
+                                               {"class", "regulatory"},
+                                               {"value_mph", 45},
+                                               {"box", {101, 100, 60, 30}}}};
+  auto r = evaluate_speed(truth, events);
+  ASSERT_TRUE(r) << r.error().message;
+  const auto& b = (*r)["board_passes"];
+  EXPECT_EQ(b["passes"], 3);
+  EXPECT_EQ(b["read"], 1);
+  EXPECT_EQ(b["both_phases_legible"], 2);
+  EXPECT_EQ(b["both_phases_legible_read"], 1);
+  EXPECT_NE(
+      speed_eval_markdown(*r).find("message-board passes read: 1/3 (of those showing both phases for >= 3 "
+                                   "legible frames: 1/2)"),
+      std::string::npos);
+}
+
 }  // namespace
 }  // namespace workzone

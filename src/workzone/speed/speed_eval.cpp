@@ -32,6 +32,10 @@ struct Counts {
   }
 };
 
+// Frames of legible text a phase needs for its pass to count as readable (tools/speed_table.py uses the
+// same).
+constexpr int kMinLegiblePhaseFrames = 3;
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -87,6 +91,10 @@ Result<json> evaluate_speed(const json& truth, const std::vector<json>& events) 
   int wrong = 0, advisory_as_limit = 0, spurious = 0, other_as_limit = 0;
   std::vector<double> latency;
   std::vector<bool> read(signs.size(), false);
+  // Message-board passes, and among them those that show both phases while legible: a generated board
+  // alternates its phases every 1.5 s, so a pass may show its value only while too small to read, and the
+  // law-aware reader rightly says nothing then (field notes D3).
+  int board_passes = 0, boards_read = 0, legible_passes = 0, legible_read = 0;
   for (const auto& c : confs) {
     if (c.cls != "regulatory") continue;
     if (c.sign < 0) {
@@ -150,6 +158,16 @@ Result<json> evaluate_speed(const json& truth, const std::vector<json>& events) 
         }
       }
       j["read"] = first_correct >= 0;
+      if (s.contains("legible_phase_frames") && s["legible_phase_frames"].is_array()) {
+        ++board_passes;
+        boards_read += first_correct >= 0;
+        const auto& phases = s["legible_phase_frames"];
+        const bool both = !phases.empty() && std::all_of(phases.begin(), phases.end(), [](const json& n) {
+          return n.is_number() && n.get<int>() >= kMinLegiblePhaseFrames;
+        });
+        legible_passes += both;
+        legible_read += both && first_correct >= 0;
+      }
     }
     per_sign.push_back(std::move(j));
   }
@@ -166,6 +184,11 @@ Result<json> evaluate_speed(const json& truth, const std::vector<json>& events) 
       {"median", median(latency)},
       {"max", latency.empty() ? 0.0 : *std::max_element(latency.begin(), latency.end())},
       {"n", latency.size()}};
+  result["board_passes"] = {{"passes", board_passes},
+                            {"read", boards_read},
+                            {"both_phases_legible", legible_passes},
+                            {"both_phases_legible_read", legible_read},
+                            {"min_phase_frames", kMinLegiblePhaseFrames}};
   result["signs_detail"] = per_sign;
   return result;
 }
@@ -221,7 +244,14 @@ std::string speed_eval_markdown(const json& r) {
   md << "- time from first legible frame to confirmation: median "
      << pct(r["seconds_to_confirm"]["median"].get<double>()) << " s, max "
      << pct(r["seconds_to_confirm"]["max"].get<double>()) << " s (n = " << r["seconds_to_confirm"]["n"]
-     << ")\n\n## Confusion (truth -> confirmed)\n\n| truth | confirmed | count |\n|---|---|---|\n";
+     << ")\n";
+  if (r.contains("board_passes") && r["board_passes"]["passes"].get<int>() > 0) {
+    const auto& b = r["board_passes"];
+    md << "- message-board passes read: " << b["read"] << "/" << b["passes"]
+       << " (of those showing both phases for >= " << b["min_phase_frames"]
+       << " legible frames: " << b["both_phases_legible_read"] << "/" << b["both_phases_legible"] << ")\n";
+  }
+  md << "\n## Confusion (truth -> confirmed)\n\n| truth | confirmed | count |\n|---|---|---|\n";
   for (const auto& [t, m] : r["confusion"].items())
     for (const auto& [g, n] : m.items()) md << "| " << t << " | " << g << " | " << n << " |\n";
   return md.str();
