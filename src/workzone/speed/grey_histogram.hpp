@@ -5,26 +5,27 @@
 #include <cmath>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace workzone {
 
 /// Grey-level histogram of an 8-bit single-channel image, for its percentiles.
 class GreyHistogram {
  public:
-  explicit GreyHistogram(const cv::Mat& grey) : total_(static_cast<long>(grey.total())) {
-    for (int y = 0; y < grey.rows; ++y) {
-      const auto* p = grey.ptr<uchar>(y);
-      for (int x = 0; x < grey.cols; ++x) ++counts_[p[x]];
-    }
-  }
-  /// Only the pixels where the 8-bit `mask` (the size of `grey`) is non-zero.
+  explicit GreyHistogram(const cv::Mat& grey) : GreyHistogram(grey, cv::Mat()) {}
+  /// Only the pixels where the 8-bit `mask` (the size of `grey`; empty: all) is non-zero.
   GreyHistogram(const cv::Mat& grey, const cv::Mat& mask) {
-    CV_Assert(mask.type() == CV_8U && mask.size() == grey.size());
-    for (int y = 0; y < grey.rows; ++y) {
-      const auto* p = grey.ptr<uchar>(y);
-      const auto* m = mask.ptr<uchar>(y);
-      for (int x = 0; x < grey.cols; ++x)
-        if (m[x] != 0) ++counts_[p[x]], ++total_;
+    CV_Assert(grey.type() == CV_8U);
+    CV_Assert(mask.empty() || (mask.type() == CV_8U && mask.size() == grey.size()));
+    if (grey.empty()) return;
+    const int channel = 0, bins = 256;
+    const float range[] = {0.0F, 256.0F};
+    const float* ranges[] = {range};
+    cv::Mat hist;
+    cv::calcHist(&grey, 1, &channel, mask, hist, 1, &bins, ranges);
+    for (int level = 0; level < bins; ++level) {
+      counts_[static_cast<std::size_t>(level)] = std::lround(hist.at<float>(level));
+      total_ += counts_[static_cast<std::size_t>(level)];
     }
   }
   /// The lowest level with at least `fraction` of the pixels at or below it.
