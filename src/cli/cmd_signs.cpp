@@ -110,7 +110,7 @@ void run_signs(const SignsOptions& opt) {
       else
         error = r.error().message;
     } else {
-      auto r = reader.read_frame(image);
+      auto r = reader.read_photo(image);
       if (r)
         readings = std::move(*r);
       else

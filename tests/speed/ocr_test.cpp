@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "speed/ocr_models.hpp"
 #include "workzone/speed/ocr.hpp"
@@ -191,6 +192,103 @@ TEST_F(OcrModels, SharedSignCropsExactValue) {
   std::cout << "sign-crops exact " << exact << "/" << total << " = " << accuracy << ", wrong " << wrong
             << "\nmisses:" << misses << "\n";
   EXPECT_GE(accuracy, 0.95) << misses;
+}
+
+// An R2-1 60% in shade before yellow foliage: the frame pass, which judges colour over the text and a margin
+// around it, takes it for a yellow W3-5 ("pending"); the photo reading takes the colour from the face between
+// the lines (a shared R2-1 crop pasted into a dash-cam frame read so).
+TEST_F(OcrModels, PhotoOfASignBeforeYellowFoliageIsRegulatory) {
+  cv::Mat photo(540, 960, CV_8UC3, cv::Scalar(90, 110, 100));
+  photo(cv::Rect(560, 90, 300, 300)).setTo(cv::Scalar(40, 200, 190));  // yellow-green (hue ~30)
+  cv::Mat sign;
+  cv::resize(r2_1("65"), sign, cv::Size(76, 95), 0, 0, cv::INTER_AREA);
+  cv::Mat shade = sign(cv::Rect(30, 0, sign.cols - 30, sign.rows));
+  shade.convertTo(shade, -1, 0.42);
+  sign.copyTo(photo(cv::Rect(655, 170, sign.cols, sign.rows)));
+  SignReader reader(*ocr_, OcrConfig{});
+  const auto regulatory_65 = [](const std::vector<SignReading>& readings) {
+    std::string all;
+    int n = 0;
+    for (const auto& r : readings) {
+      all += "'" + r.text + "' " + to_string(r.parsed.cls) + "; ";
+      n += r.parsed.cls == ReadingClass::kRegulatory && r.parsed.value_mph == 65;
+    }
+    return std::make_pair(n, all);
+  };
+  auto frame = reader.read_frame(photo);
+  ASSERT_TRUE(frame) << frame.error().message;
+  const auto [in_frame, frame_text] = regulatory_65(*frame);
+  EXPECT_EQ(in_frame, 0) << "the frame pass no longer mistakes the colour: " << frame_text;
+  auto read = reader.read_photo(photo);
+  ASSERT_TRUE(read) << read.error().message;
+  const auto [in_photo, photo_text] = regulatory_65(*read);
+  EXPECT_EQ(in_photo, 1) << photo_text;
+}
+
+// The 95 real R2-1 crops, each pasted into a frame of a shared dash-cam clip (scaled to 1280x720) at 60-200
+// px tall on the right of the road, read as photographs: the issue's dash-cam target (>= 90%, no wrong value)
+// on real sign faces, though not on real dash-cam captures of them (no perspective, motion blur or mount).
+// Read by the frame pass alone: 87/95 and one wrong value (a 75 read "SPEED LIMIT 5").
+TEST_F(OcrModels, SharedSignCropsInDashcamFramesAsPhotos) {
+  const std::filesystem::path shared = std::filesystem::path(WORKZONE_SHARED_DIR) / "data";
+  const std::filesystem::path crops_dir = shared / "sign-crops", clips_dir = shared / "clips";
+  if (!std::filesystem::is_directory(crops_dir) || !std::filesystem::is_directory(clips_dir))
+    GTEST_SKIP() << "shared sign crops or clips absent: " << shared;
+  std::vector<std::filesystem::path> crops, clips;
+  for (const auto& e : std::filesystem::directory_iterator(crops_dir)) crops.push_back(e.path());
+  for (const auto& e : std::filesystem::directory_iterator(clips_dir)) clips.push_back(e.path());
+  std::sort(crops.begin(), crops.end());
+  std::sort(clips.begin(), clips.end());
+  std::vector<cv::Mat> backgrounds;
+  for (const auto& clip : clips) {
+    cv::VideoCapture video(clip.string());
+    cv::Mat frame;
+    for (int i = 0; i <= 30 && video.read(frame); ++i) {
+    }
+    ASSERT_FALSE(frame.empty()) << clip;
+    cv::resize(frame, frame, cv::Size(1280, 720), 0, 0, cv::INTER_LINEAR);
+    backgrounds.push_back(frame);
+  }
+  ASSERT_FALSE(backgrounds.empty());
+  SignReader reader(*ocr_, OcrConfig{});
+  const std::regex name(R"(^\d+-(\d+)$)");
+  int total = 0, exact = 0, wrong = 0;
+  std::string misses;
+  for (const auto& path : crops) {
+    std::smatch m;
+    const std::string stem = path.stem().string();
+    if (!std::regex_match(stem, m, name)) continue;
+    const cv::Mat crop = cv::imread(path.string());
+    ASSERT_FALSE(crop.empty()) << path;
+    const int height = 60 + (total * 37) % 141;  // 60-200 px, spread over the crops
+    const double scale = static_cast<double>(height) / crop.rows;
+    cv::Mat sign;
+    cv::resize(crop, sign, cv::Size(), scale, scale, scale < 1 ? cv::INTER_AREA : cv::INTER_CUBIC);
+    cv::Mat photo = backgrounds[static_cast<std::size_t>(total) % backgrounds.size()].clone();
+    const int x =
+        std::min(photo.cols - sign.cols - 2, cvRound(photo.cols * (0.62 + 0.002 * ((total * 53) % 100))));
+    const int y = cvRound(photo.rows * (0.18 + 0.0015 * ((total * 29) % 100)));
+    ASSERT_LT(y + sign.rows, photo.rows) << stem;
+    sign.copyTo(photo(cv::Rect(x, y, sign.cols, sign.rows)));
+    ++total;
+    auto readings = reader.read_photo(photo);
+    ASSERT_TRUE(readings) << readings.error().message;
+    const SignReading* best = nullptr;
+    for (const auto& r : *readings)
+      if (r.parsed.cls == ReadingClass::kRegulatory && (!best || r.confidence > best->confidence)) best = &r;
+    if (best && best->parsed.value_mph == std::stoi(m[1].str())) {
+      ++exact;
+    } else {
+      if (best) ++wrong;
+      misses += " " + stem + "@" + std::to_string(height) + "px='" + (best ? best->text : "") + "'";
+    }
+  }
+  ASSERT_GT(total, 0);
+  const double accuracy = static_cast<double>(exact) / total;
+  std::cout << "sign crops in dash-cam frames: exact " << exact << "/" << total << " = " << accuracy
+            << ", wrong " << wrong << "\nmisses:" << misses << "\n";
+  EXPECT_GE(accuracy, 0.9) << misses;
+  EXPECT_EQ(wrong, 0) << misses;
 }
 
 }  // namespace

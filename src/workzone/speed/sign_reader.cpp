@@ -386,4 +386,45 @@ Result<std::vector<SignReading>> SignReader::read_frame(const cv::Mat& bgr) {
   return out;
 }
 
+Result<std::vector<SignReading>> SignReader::read_photo(const cv::Mat& bgr) {
+  auto readings = read_frame(bgr);
+  if (!readings) return readings;
+  const cv::Rect frame(0, 0, bgr.cols, bgr.rows);
+  for (SignReading& r : *readings) {
+    // LED text is read line by line in video (read_led_board); a camera overlay is never a sign.
+    if (r.parsed.overlay || r.colour == SignColour::kDark) continue;
+    if (!r.parsed.value_mph && !r.parsed.limit_phrase) continue;
+    const cv::Rect text = cv::Rect(r.box) & frame;
+    const float m = 0.2F * r.box.height;
+    const cv::Rect face =
+        cv::Rect(cv::Rect2f(r.box.x - m, r.box.y - m, r.box.width + 2 * m, r.box.height + 2 * m)) & frame;
+    if (text.area() <= 0 || face.area() <= 0) continue;
+    // The sign's colour is that of the face between its lines: read_frame's region reaches past a tight
+    // sign, and yellow-green foliage behind a real R2-1 (a shared crop pasted into a dash-cam frame) made it
+    // a yellow W3-5, whose SPEED LIMIT 65 is only pending.
+    SignColour colour = estimate_sign_colour(bgr(text));
+    if (colour == SignColour::kUnknown || colour == SignColour::kDark) colour = r.colour;
+    auto again = read_crop(bgr(face), SignKind::kUnknown, colour);
+    if (!again) return tl::unexpected(again.error());
+    const auto before = r.parsed.value_mph, after = again->parsed.value_mph;
+    if (!after && !again->parsed.limit_phrase) continue;  // the crop read less: keep the frame's reading
+    // At the frame pass's scale a 75 read "SPEED LIMIT 5" (a shared crop pasted 80 px tall); a single
+    // digit that ends the crop's value is that value with its first digit lost.
+    const bool first_digit_lost = before && after && *before < 10 && *after >= 10 && *after % 10 == *before;
+    if (before && after && *before != *after && !first_digit_lost) {
+      r.parsed.cls = ReadingClass::kNone;
+      r.parsed.reason = "read " + std::to_string(*before) + " in the frame but " + std::to_string(*after) +
+                        " at crop resolution";
+      r.parsed.value_mph.reset();
+      continue;
+    }
+    const cv::Point2f origin(static_cast<float>(face.x), static_cast<float>(face.y));
+    for (auto& line : again->lines)
+      for (auto& c : line.box.corners) c += origin;
+    again->box = again->box + origin;
+    r = std::move(*again);
+  }
+  return readings;
+}
+
 }  // namespace workzone

@@ -61,6 +61,12 @@ class SignReader {
   /// non-sign background is flagged as a camera overlay and never yields a limit.
   Result<std::vector<SignReading>> read_frame(const cv::Mat& bgr);
 
+  /// A photograph, read without the temporal confirmation video has: read_frame, then every sign reading
+  /// with a value or a SPEED LIMIT legend is read again as a crop of its face at crop resolution (the frame
+  /// pass sees a 60-100 px sign at the detector's scale). The crop reading replaces it; where the two read
+  /// different values (other than the frame pass losing the first digit) the reading is no limit.
+  Result<std::vector<SignReading>> read_photo(const cv::Mat& bgr);
+
  private:
   Ocr& ocr_;
   OcrConfig config_;
