@@ -368,6 +368,42 @@ TEST(SignTracker, TheSignsOwnBoxFurtherOnStillTakesItsTrackFromACoastedBox) {
   EXPECT_EQ(ids[0], -1);
 }
 
+// Live sources: OCR runs behind the frame loop, so a reading arrives 10-30 frames after its crop was taken,
+// when the sign has moved on. It counts for the track its candidate was on, whatever its box; it neither
+// counts a frame nor starts a track.
+TEST(SignTracker, ALateReadingCountsForTheTrackItsCandidateWasOn) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  std::vector<int> ids;
+  const auto sign_at = [](int f) {
+    return SignObservation{cv::Rect2f(300.0F + 8.0F * static_cast<float>(f), 100, 40, 50), SignKind::kR2_1,
+                           std::nullopt, 0.0F};
+  };
+  int sign = -1;
+  for (int f = 0; f < 20; ++f) {
+    EXPECT_TRUE(tracker.update(f, {sign_at(f)}, &ids).empty());
+    sign = ids.at(0);
+  }
+  std::vector<SignDecision> all;
+  for (int f = 20; f < 23; ++f) {
+    // Taken 15 frames ago, 120 px behind the sign's box now.
+    SignObservation late{sign_at(f - 15).box, SignKind::kR2_1,
+                         text("SPEED LIMIT 45", SignColour::kWhite, SignKind::kR2_1), 0.9F};
+    late.read_for_track = sign;
+    SignObservation gone = late;
+    gone.read_for_track = sign + 100;  // a track that has ended
+    for (auto& d : tracker.update(f, {sign_at(f), late, gone}, &ids)) all.push_back(d);
+    ASSERT_EQ(ids.size(), 3U);
+    EXPECT_EQ(ids[0], sign);
+    EXPECT_EQ(ids[1], sign);
+    EXPECT_EQ(ids[2], -1);
+  }
+  EXPECT_EQ(tracker.track_count(), 1U);
+  ASSERT_EQ(all.size(), 1U);
+  EXPECT_EQ(all[0].value_mph, 45);
+  EXPECT_EQ(all[0].track_id, sign);
+  EXPECT_EQ(all[0].frame, 21);  // the second reading: the tracker's own min_readings is 2
+}
+
 TEST(SignTracker, ShortSightingYieldsNoLimit) {
   SignTracker tracker(SpeedConfirmConfig{});
   for (int f = 0; f < 10; ++f)

@@ -69,6 +69,11 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     if (top != n.end()) leading[t] = top->first;
   }
   for (std::size_t o = 0; o < observations.size(); ++o) {
+    if (observations[o].read_for_track) {
+      for (std::size_t t = 0; t < tracks_.size(); ++t)
+        if (tracks_[t].id == *observations[o].read_for_track) assigned[o] = static_cast<int>(t);
+      continue;
+    }
     for (std::size_t t = 0; t < tracks_.size(); ++t) {
       // A track unseen for a third of a second has no motion estimate worth extrapolating: only a box
       // overlapping where it was last seen continues it (a nearby object had continued a digital sign's
@@ -146,6 +151,13 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
   };
   for (std::size_t o = 0; o < observations.size(); ++o) {
     const auto& obs = observations[o];
+    if (obs.read_for_track) {
+      if (assigned[o] < 0) continue;
+      Track& t = tracks_[static_cast<std::size_t>(assigned[o])];
+      record_reading(t, obs);
+      decide(t, frame, out);
+      continue;
+    }
     if (obs.coasted) {
       // It counts the frame (the sign is still there, the detector missed it) but neither moves the track
       // nor starts one.
@@ -211,6 +223,12 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
   }
   std::erase_if(tracks_, [&](const Track& t) { return frame - t.last_frame > config_.max_missed_frames; });
   return out;
+}
+
+std::optional<cv::Rect2f> SignTracker::last_box(int track_id) const {
+  for (const auto& t : tracks_)
+    if (t.id == track_id) return t.motion.box;
+  return std::nullopt;
 }
 
 std::map<int, int> SignTracker::value_counts(const std::vector<Vote>& votes) {

@@ -24,6 +24,9 @@ struct SignObservation {
   // Where the sign was a frame or two before (the detector's coasted box): it counts the frame for the
   // track it continues but neither moves it nor starts one.
   bool coasted = false;
+  // A reading of an earlier frame's candidate (live sources: OCR runs behind the frame loop), for the track
+  // that candidate was on: it counts only its reading, for that track if it still exists.
+  std::optional<int> read_for_track = std::nullopt;
 };
 
 /// A track's confirmed meaning, emitted once per track and class.
@@ -44,11 +47,13 @@ class SignTracker {
 
   /// Associates this frame's observations with tracks (greedy by IoU, then centre distance) and returns
   /// the decisions that became confirmed in this frame. `ids`, when given, receives each observation's track
-  /// (-1 for a coasted box that continues none).
+  /// (-1 for a coasted box that continues none, or a late reading whose track has ended).
   /// `new_frame` false adds late readings to a frame already counted (the frame counts stay).
   std::vector<SignDecision> update(std::int64_t frame, const std::vector<SignObservation>& observations,
                                    std::vector<int>* ids = nullptr, bool new_frame = true);
   std::size_t track_count() const { return tracks_.size(); }
+  /// Where a track's sign was last seen (not by a late reading or a coasted box); nullopt for no such track.
+  std::optional<cv::Rect2f> last_box(int track_id) const;
   void clear() { tracks_.clear(); }
 
  private:

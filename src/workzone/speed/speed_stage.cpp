@@ -175,6 +175,20 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
       attach(static_cast<std::size_t>(reading_obs.back()), r);
       continue;
     }
+    // A reading of an earlier frame (live: OCR runs at its own rate) goes to the track its candidate was on
+    // then. By box overlap with this frame's candidates it was lost whenever the sign had moved on: a paced
+    // replay of a generated drive (static seed 11, readings 10-30 frames late) confirmed none of 4 signs.
+    if (!r.full_frame && r.frame < p.frame && r.candidate >= 0) {
+      const auto then = candidate_tracks_.find(r.frame);
+      if (then != candidate_tracks_.end() && static_cast<std::size_t>(r.candidate) < then->second.size() &&
+          then->second[static_cast<std::size_t>(r.candidate)] >= 0) {
+        reading_obs.back() = static_cast<int>(obs.size());
+        SignObservation late{r.box, r.kind, r.reading.parsed, r.reading.confidence};
+        late.read_for_track = then->second[static_cast<std::size_t>(r.candidate)];
+        obs.push_back(std::move(late));
+        continue;
+      }
+    }
     int best = -1;
     double best_iou = r.full_frame ? 0.05 : 0.2;
     for (std::size_t i = 0; i < obs.size(); ++i) {
@@ -218,6 +232,15 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
 
   std::vector<int> ids;
   const std::vector<SignDecision> decisions = tracker_.update(p.frame, obs, &ids, new_frame);
+  if (new_frame) {
+    std::vector<int>& tracks = candidate_tracks_[p.frame];
+    tracks.assign(candidates.size(), -1);
+    for (std::size_t i = 0; i < candidates.size(); ++i)
+      if (obs_of[i] >= 0 && static_cast<std::size_t>(obs_of[i]) < ids.size())
+        tracks[i] = ids[static_cast<std::size_t>(obs_of[i])];
+    // A reading older than a few seconds is of no use to a track (they end after max_missed_frames).
+    std::erase_if(candidate_tracks_, [&](const auto& e) { return e.first < p.frame - 150; });
+  }
   for (std::size_t k = 0; k < reading_obs.size(); ++k)
     out.readings[k]["track_id"] = reading_obs[k] >= 0 &&
                                           static_cast<std::size_t>(reading_obs[k]) < ids.size() &&
@@ -239,6 +262,13 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
                           {"box", box_json(obs[i].box)}});
   }
 
+  // Where a track's sign is: its observation in this frame, else where the track last saw it (a late
+  // reading's box is where the sign was when the crop was taken, up to a second ago).
+  const auto track_box = [&](int track) -> std::optional<cv::Rect2f> {
+    for (std::size_t i = 0; i < obs.size() && i < ids.size(); ++i)
+      if (ids[i] == track && !obs[i].read_for_track) return obs[i].box;
+    return tracker_.last_box(track);
+  };
   const auto write_events = [&](const std::vector<SpeedEvent>& events, const SignDecision* d) {
     for (const auto& e : events) {
       const auto& s = limits_.state();
@@ -256,8 +286,7 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
         j["track_id"] = d->track_id;
         j["source"] = to_string(d->source);
         j["confidence"] = std::round(d->confidence * 1000.0) / 1000.0;
-        for (std::size_t i = 0; i < obs.size() && i < ids.size(); ++i)
-          if (ids[i] == d->track_id) j["box"] = box_json(obs[i].box);
+        if (const auto box = track_box(d->track_id)) j["box"] = box_json(*box);
       }
       if (e.field == "speed_limit_mph" && e.to) ++limits_confirmed_;
       out.events.push_back(std::move(j));
@@ -277,8 +306,7 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
                         {"confidence", std::round(d.confidence * 1000.0) / 1000.0},
                         {"reason", d.reason}};
     if (!d.condition.empty()) j["condition"] = d.condition;
-    for (std::size_t i = 0; i < obs.size() && i < ids.size(); ++i)
-      if (ids[i] == d.track_id) j["box"] = box_json(obs[i].box);
+    if (const auto box = track_box(d.track_id)) j["box"] = box_json(*box);
     out.events.push_back(std::move(j));
     write_events(limits_.update(p.frame, {d}, zone), &d);
   }

@@ -3,6 +3,7 @@
 // its readings, attached to this frame's candidates, feed the SignTracker, whose decisions drive the
 // law-aware SpeedLimitTracker. Kept out of the runner so it is testable without a video.
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <set>
 #include <string>
@@ -74,6 +75,9 @@ class SpeedStage {
   SignTracker tracker_;
   SpeedLimitTracker limits_;
   std::set<std::pair<int, int>> cues_emitted_;  // (track, cue) pairs already reported
+  // Recent frames' candidate -> track id (-1: none), so a reading that arrives frames later (async) counts
+  // for the track its candidate was on, wherever the sign has moved since.
+  std::map<std::int64_t, std::vector<int>> candidate_tracks_;
   int limits_confirmed_ = 0;
   std::int64_t readings_ = 0;
 };
