@@ -177,5 +177,14 @@ TEST(SpeedText, PlausibleLimits) {
   EXPECT_FALSE(plausible_limit(90));
 }
 
+TEST(SpeedText, LostLeadingDigits) {
+  EXPECT_TRUE(lost_leading_digits(5, 65));
+  EXPECT_TRUE(lost_leading_digits(5, 75));
+  EXPECT_FALSE(lost_leading_digits(5, 50));  // 50 ends in 0
+  EXPECT_FALSE(lost_leading_digits(65, 5));  // the longer value is not a part of the shorter
+  EXPECT_FALSE(lost_leading_digits(55, 55));
+  EXPECT_FALSE(lost_leading_digits(15, 45));
+}
+
 }  // namespace
 }  // namespace workzone

@@ -410,8 +410,7 @@ Result<std::vector<SignReading>> SignReader::read_photo(const cv::Mat& bgr) {
     if (!after && !again->parsed.limit_phrase) continue;  // the crop read less: keep the frame's reading
     // At the frame pass's scale a 75 read "SPEED LIMIT 5" (a shared crop pasted 80 px tall); a single
     // digit that ends the crop's value is that value with its first digit lost.
-    const bool first_digit_lost = before && after && *before < 10 && *after >= 10 && *after % 10 == *before;
-    if (before && after && *before != *after && !first_digit_lost) {
+    if (before && after && *before != *after && !lost_leading_digits(*before, *after)) {
       r.parsed.cls = ReadingClass::kNone;
       r.parsed.reason = "read " + std::to_string(*before) + " in the frame but " + std::to_string(*after) +
                         " at crop resolution";

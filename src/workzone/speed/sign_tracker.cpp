@@ -151,19 +151,12 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
   };
   for (std::size_t o = 0; o < observations.size(); ++o) {
     const auto& obs = observations[o];
-    if (obs.read_for_track) {
+    if (obs.coasted || obs.read_for_track) {
+      // Neither moves the track nor starts one. A coasted box counts the frame (the sign is still there, the
+      // detector missed it); a late reading only its reading (the frame it was taken in counted already).
       if (assigned[o] < 0) continue;
       Track& t = tracks_[static_cast<std::size_t>(assigned[o])];
-      record_reading(t, obs);
-      decide(t, frame, out);
-      continue;
-    }
-    if (obs.coasted) {
-      // It counts the frame (the sign is still there, the detector missed it) but neither moves the track
-      // nor starts one.
-      if (assigned[o] < 0) continue;
-      Track& t = tracks_[static_cast<std::size_t>(assigned[o])];
-      if (new_frame) ++t.frames;
+      if (new_frame && obs.coasted) ++t.frames;
       record_reading(t, obs);
       decide(t, frame, out);
       continue;
@@ -256,7 +249,7 @@ void SignTracker::decide(Track& t, std::int64_t frame, std::vector<SignDecision>
   const auto first_digit_lost = [&](int value) {
     if (value >= 10) return false;
     for (const auto& [longer, n] : reads_of)
-      if (longer >= 10 && longer % 10 == value && n >= reads_of.at(value)) return true;
+      if (lost_leading_digits(value, longer) && n >= reads_of.at(value)) return true;
     return false;
   };
   // A printed sign's value read without its legend ("SEELO LMI 70": a sign in low-sun glare, found by the

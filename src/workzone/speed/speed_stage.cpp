@@ -22,9 +22,8 @@ FrameVote pick_reading(const SpeedText& kept, float kept_confidence, const Speed
   const bool kept_value = kept.value_mph.has_value(), other_value = other.value_mph.has_value();
   if (kept_value && other_value && *kept.value_mph != *other.value_mph) {
     // A value that ends the other one is that value with its first digit lost (flickered off, banded, cut).
-    const std::string k = std::to_string(*kept.value_mph), o = std::to_string(*other.value_mph);
-    if (k.size() > o.size() && k.ends_with(o)) return {kept, kept_confidence};
-    if (o.size() > k.size() && o.ends_with(k)) return {other, other_confidence};
+    if (lost_leading_digits(*other.value_mph, *kept.value_mph)) return {kept, kept_confidence};
+    if (lost_leading_digits(*kept.value_mph, *other.value_mph)) return {other, other_confidence};
     FrameVote cancelled{kept, kept_confidence};
     cancelled.text.value_mph.reset();
     cancelled.text.cls = ReadingClass::kNone;
@@ -239,7 +238,7 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
       if (obs_of[i] >= 0 && static_cast<std::size_t>(obs_of[i]) < ids.size())
         tracks[i] = ids[static_cast<std::size_t>(obs_of[i])];
     // A reading older than a few seconds is of no use to a track (they end after max_missed_frames).
-    std::erase_if(candidate_tracks_, [&](const auto& e) { return e.first < p.frame - 150; });
+    candidate_tracks_.erase(candidate_tracks_.begin(), candidate_tracks_.lower_bound(p.frame - 150));
   }
   for (std::size_t k = 0; k < reading_obs.size(); ++k)
     out.readings[k]["track_id"] = reading_obs[k] >= 0 &&

@@ -393,6 +393,11 @@ const char* keyword_word(Kw kw) {
 
 bool plausible_limit(int mph) { return mph >= 5 && mph <= 85 && mph % 5 == 0; }
 
+bool lost_leading_digits(int read, int value) {
+  const std::string r = std::to_string(read), v = std::to_string(value);
+  return v.size() > r.size() && v.ends_with(r);
+}
+
 SpeedText parse_speed_text(std::string_view text, const TextContext& context) {
   Scanner scan(text);
   scan.match_keywords();

@@ -56,6 +56,10 @@ SpeedText parse_speed_text(std::string_view text, const TextContext& context);
 /// 5..85 mph in steps of 5: the values US signs post.
 bool plausible_limit(int mph);
 
+/// `read` is `value` with its leading digit(s) lost ("5" for 65: flickered off, banded, cut, or too small to
+/// read), which readings of one sign take as that value rather than as a second one.
+bool lost_leading_digits(int read, int value);
+
 const char* to_string(ReadingClass cls);
 const char* to_string(ZoneCue cue);
 const char* to_string(SignColour colour);
