@@ -196,6 +196,36 @@ TEST(SpeedReader, AsyncDeliversReadingsForSubmittedFrames) {
                              [](const SpeedReading& a, const SpeedReading& b) { return a.frame < b.frame; }));
 }
 
+// Async with a full-frame rate: candidates and the whole frame are read by workers of their own, and one
+// poll after drain() has both kinds, oldest first.
+TEST(SpeedReader, AsyncReadsTheFullFrameBesideTheCandidates) {
+  REQUIRE_MODELS();
+  const Clip clip = render_clip("speed-static", 3, "r2_1", 20);
+  SpeedConfig config;
+  config.ocr_hz = 20.0;
+  config.full_frame_hz = 10.0;
+  auto reader = make_reader(SpeedReaderMode::kAsync, config);
+  ASSERT_TRUE(reader);
+  std::vector<SpeedReading> all;
+  for (std::size_t i = 0; i < clip.frames.size(); ++i) {
+    const auto& p = clip.perception[i];
+    reader->submit(p.frame, p.time_sec, clip.frames[i], speed_candidates(p.detections, clip.frames[i]));
+    for (auto& r : reader->poll()) all.push_back(std::move(r));
+  }
+  reader->drain();
+  for (auto& r : reader->poll()) all.push_back(std::move(r));
+  const auto s = reader->stats();
+  EXPECT_GE(s.passes, 1);
+  EXPECT_GE(s.full_passes, 1);
+  EXPECT_GT(s.full_frame_seconds, 0.0);
+  EXPECT_LT(s.full_frame_seconds, s.ocr_seconds);
+  const auto full = std::count_if(all.begin(), all.end(), [](const SpeedReading& r) { return r.full_frame; });
+  EXPECT_GE(full, 1) << "the full-frame pass reads the sign's SPEED LIMIT";
+  EXPECT_LT(full, static_cast<std::ptrdiff_t>(all.size())) << "and the candidate passes read it too";
+  EXPECT_TRUE(std::is_sorted(all.begin(), all.end(),
+                             [](const SpeedReading& a, const SpeedReading& b) { return a.frame < b.frame; }));
+}
+
 TEST(SpeedStage, AReadingWithAValueIsNotDisplacedByALegendAlone) {
   const TextContext digital{SignColour::kWhite, SignKind::kDigitalSign, false};
   const SpeedText limit_65 = parse_speed_text("SPEED LIMIT 65", digital);

@@ -65,7 +65,13 @@ nlohmann::json summary_json(const RunSummary& s, const std::optional<std::string
                 {"mode", s.speed_mode},
                 {"limits_confirmed", s.speed_limits_confirmed},
                 {"readings", s.speed_readings},
-                {"ocr_passes", s.speed_ocr_passes}};
+                {"ocr_passes", s.speed_ocr.passes},
+                {"ocr_full_frame_passes", s.speed_ocr.full_passes},
+                {"ocr_crops_read", s.speed_ocr.crops_read},
+                {"ocr_jobs_replaced", s.speed_ocr.jobs_replaced},
+                {"ocr_errors", s.speed_ocr.errors},
+                {"ocr_seconds", s.speed_ocr.ocr_seconds},
+                {"ocr_full_frame_seconds", s.speed_ocr.full_frame_seconds}};
   if (!s.speed_warning.empty()) j["speed"]["warning"] = s.speed_warning;
   j["complete"] = !error.has_value();
   if (error) j["error"] = *error;
@@ -395,7 +401,7 @@ Result<RunSummary> run_pipeline(const Config& requested, const RunOptions& optio
     }
     summary.speed_limits_confirmed = speed->limits_confirmed();
     summary.speed_readings = speed->readings();
-    summary.speed_ocr_passes = speed->reader().stats().passes;
+    summary.speed_ocr = speed->reader().stats();
   }
   if (progress) progress({summary.frames, summary.frames});
   finish(std::nullopt);

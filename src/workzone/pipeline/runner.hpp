@@ -8,6 +8,7 @@
 
 #include "workzone/config/config.hpp"
 #include "workzone/core/result.hpp"
+#include "workzone/speed/speed_reader.hpp"
 
 namespace workzone {
 
@@ -40,7 +41,7 @@ struct RunSummary {
   std::string speed_warning;        // why speed reading is off (models missing, no pixels, ...)
   int speed_limits_confirmed = 0;   // regulatory limit changes to a value (not clears)
   std::int64_t speed_readings = 0;  // OCR readings produced
-  std::int64_t speed_ocr_passes = 0;
+  SpeedReaderStats speed_ocr;       // how much OCR ran (a live source reads what the worker keeps up with)
 
   // Scene verification and scene context. `verifier` above names the SceneVerifier ("none", "clip", ...).
   std::int64_t verifier_calls = 0;     // frames the verifier actually ran on (gate and cadence)

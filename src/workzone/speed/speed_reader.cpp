@@ -87,34 +87,54 @@ struct SpeedReader::Job {
 };
 
 struct SpeedReader::Worker {
-  std::mutex mutex;
+  mutable std::mutex mutex;
   std::condition_variable wake;
   std::optional<Job> pending;
   bool busy = false;
   bool stop = false;
   std::vector<SpeedReading> done;
   SpeedReaderStats stats;
+  // A worker's OCR sessions are its own: the models' inference buffers are not shared across threads.
+  std::unique_ptr<Ocr> ocr;
+  std::unique_ptr<SignReader> reader;
   std::thread thread;
 };
 
 Result<std::unique_ptr<SpeedReader>> SpeedReader::create(std::shared_ptr<InferenceRuntime> runtime,
                                                          const SpeedConfig& config, SpeedReaderMode mode) {
-  auto ocr = Ocr::load(std::move(runtime), config.ocr);
-  if (!ocr) return tl::unexpected(ocr.error());
-  std::unique_ptr<SpeedReader> r(new SpeedReader(config, mode, std::make_unique<Ocr>(std::move(*ocr))));
+  // Async: one worker reads candidates and one the full frame, each with its own models, so a 170 ms
+  // full-frame pass never delays the candidates' readings.
+  const int workers = mode == SpeedReaderMode::kSync ? 1 : (config.full_frame_hz > 0.0 ? 2 : 1);
+  std::vector<std::unique_ptr<Ocr>> ocrs;
+  for (int i = 0; i < workers; ++i) {
+    auto ocr = Ocr::load(runtime, config.ocr);
+    if (!ocr) return tl::unexpected(ocr.error());
+    ocrs.push_back(std::make_unique<Ocr>(std::move(*ocr)));
+  }
+  std::unique_ptr<SpeedReader> r(new SpeedReader(config, mode, std::move(ocrs)));
   return r;
 }
 
-SpeedReader::SpeedReader(const SpeedConfig& config, SpeedReaderMode mode, std::unique_ptr<Ocr> ocr)
-    : config_(config), mode_(mode), ocr_(std::move(ocr)) {
-  reader_ = std::make_unique<SignReader>(*ocr_, config_.ocr);
-  if (mode_ != SpeedReaderMode::kAsync) return;
-  worker_ = std::make_unique<Worker>();
-  worker_->thread = std::thread([this] {
-    Worker& w = *worker_;
+SpeedReader::SpeedReader(const SpeedConfig& config, SpeedReaderMode mode,
+                         std::vector<std::unique_ptr<Ocr>> ocrs)
+    : config_(config), mode_(mode) {
+  if (mode_ == SpeedReaderMode::kSync) {
+    ocr_ = std::move(ocrs.front());
+    reader_ = std::make_unique<SignReader>(*ocr_, config_.ocr);
+    return;
+  }
+  candidate_worker_ = start_worker(std::move(ocrs.front()), config_.ocr_hz);
+  if (ocrs.size() > 1) full_worker_ = start_worker(std::move(ocrs.back()), config_.full_frame_hz);
+}
+
+std::unique_ptr<SpeedReader::Worker> SpeedReader::start_worker(std::unique_ptr<Ocr> ocr, double hz) {
+  auto worker = std::make_unique<Worker>();
+  worker->ocr = std::move(ocr);
+  worker->reader = std::make_unique<SignReader>(*worker->ocr, config_.ocr);
+  worker->thread = std::thread([&w = *worker, hz] {
     using Clock = std::chrono::steady_clock;
-    const auto period = std::chrono::duration_cast<Clock::duration>(
-        std::chrono::duration<double>(1.0 / std::max(0.1, config_.ocr_hz)));
+    const auto period =
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / std::max(0.1, hz)));
     Clock::time_point next_start = Clock::now();
     std::unique_lock lock(w.mutex);
     while (true) {
@@ -133,7 +153,7 @@ SpeedReader::SpeedReader(const SpeedConfig& config, SpeedReaderMode mode, std::u
       next_start = Clock::now() + period;
       std::vector<SpeedReading> out;
       SpeedReaderStats s;
-      run_job(job, out, s);
+      run_job(job, *w.reader, out, s);
       lock.lock();
       for (auto& r : out) w.done.push_back(std::move(r));
       w.stats.passes += s.passes;
@@ -141,20 +161,24 @@ SpeedReader::SpeedReader(const SpeedConfig& config, SpeedReaderMode mode, std::u
       w.stats.crops_read += s.crops_read;
       w.stats.errors += s.errors;
       w.stats.ocr_seconds += s.ocr_seconds;
+      w.stats.full_frame_seconds += s.full_frame_seconds;
       w.busy = false;
       w.wake.notify_all();
     }
   });
+  return worker;
 }
 
 SpeedReader::~SpeedReader() {
-  if (!worker_) return;
-  {
-    std::lock_guard lock(worker_->mutex);
-    worker_->stop = true;
+  for (Worker* w : {candidate_worker_.get(), full_worker_.get()}) {
+    if (!w) continue;
+    {
+      std::lock_guard lock(w->mutex);
+      w->stop = true;
+    }
+    w->wake.notify_all();
+    w->thread.join();
   }
-  worker_->wake.notify_all();
-  worker_->thread.join();
 }
 
 void SpeedReader::submit(std::int64_t frame, double time_sec, const cv::Mat& native,
@@ -247,29 +271,35 @@ void SpeedReader::submit(std::int64_t frame, double time_sec, const cv::Mat& nat
   if (job.items.empty() && job.full_frame.empty()) return;
 
   if (mode_ == SpeedReaderMode::kSync) {
-    run_job(job, ready_, sync_stats_);
+    run_job(job, *reader_, ready_, sync_stats_);
     return;
   }
-  {
-    std::lock_guard lock(worker_->mutex);
-    if (worker_->pending) {
-      ++worker_->stats.jobs_replaced;
-      // A due full-frame pass survives being overtaken by a candidates-only job.
-      if (job.full_frame.empty() && !worker_->pending->full_frame.empty()) {
-        job.full_frame = std::move(worker_->pending->full_frame);
-        job.full_frame_index = worker_->pending->full_frame_index;
-        job.full_frame_time = worker_->pending->full_frame_time;
-      }
+  // A job still waiting for its worker is replaced: the fresher frame is the one worth reading.
+  const auto post = [](Worker& w, Job posted) {
+    {
+      std::lock_guard lock(w.mutex);
+      if (w.pending) ++w.stats.jobs_replaced;
+      w.pending = std::move(posted);
     }
-    worker_->pending = std::move(job);
+    w.wake.notify_all();
+  };
+  if (!job.full_frame.empty() && full_worker_) {
+    Job full;
+    full.frame = frame;
+    full.time_sec = time_sec;
+    full.full_frame = std::move(job.full_frame);
+    full.full_frame_index = job.full_frame_index;
+    full.full_frame_time = job.full_frame_time;
+    job.full_frame = cv::Mat();
+    post(*full_worker_, std::move(full));
   }
-  worker_->wake.notify_all();
+  if (!job.items.empty()) post(*candidate_worker_, std::move(job));
 }
 
-Result<SignReading> SpeedReader::read_candidate(cv::Mat image, SignKind kind) {
+Result<SignReading> SpeedReader::read_candidate(SignReader& reader, cv::Mat image, SignKind kind) {
   if (is_led(kind)) {
     auto lines =
-        kind == SignKind::kDigitalSign ? reader_->read_digital_sign(image) : reader_->read_led_board(image);
+        kind == SignKind::kDigitalSign ? reader.read_digital_sign(image) : reader.read_led_board(image);
     if (!lines) return tl::unexpected(lines.error());
     if (*lines) return std::move(**lines);
     // Dot-matrix glyphs are read far better as strokes: upscale, then blur by about a dot pitch. Into a
@@ -280,13 +310,13 @@ Result<SignReading> SpeedReader::read_candidate(cv::Mat image, SignKind kind) {
     cv::GaussianBlur(strokes, strokes, cv::Size(), std::max(1.0, strokes.rows / 70.0));
     image = strokes;
   }
-  Result<SignReading> r = reader_->read_crop(image, kind);
+  Result<SignReading> r = reader.read_crop(image, kind);
   if (!r || kind != SignKind::kDigitalSign || r->parsed.value_mph) return r;
   // The LED numerals sit in the lower panel; the detector often finds only the printed legend, so the
   // panel is recognised as one line, like the numeral retry of an R2-1.
   const cv::Rect panel(cvRound(image.cols * 0.1), cvRound(image.rows * 0.52), cvRound(image.cols * 0.8),
                        cvRound(image.rows * 0.42));
-  auto digits = reader_->read_crop(image(panel & cv::Rect(0, 0, image.cols, image.rows)), kind);
+  auto digits = reader.read_crop(image(panel & cv::Rect(0, 0, image.cols, image.rows)), kind);
   if (!digits || !digits->parsed.value_mph) return r;
   const std::string text = r->text + " " + digits->text;
   SignReading merged = *r;
@@ -296,14 +326,15 @@ Result<SignReading> SpeedReader::read_candidate(cv::Mat image, SignKind kind) {
   return merged;
 }
 
-void SpeedReader::run_job(Job& job, std::vector<SpeedReading>& out, SpeedReaderStats& stats) {
+void SpeedReader::run_job(Job& job, SignReader& reader, std::vector<SpeedReading>& out,
+                          SpeedReaderStats& stats) {
   const auto t0 = std::chrono::steady_clock::now();
   if (!job.items.empty()) ++stats.passes;
   for (auto& item : job.items) {
     cv::Mat image = item.crops.back();
     const bool pooled = item.crops.size() > 1;
     if (pooled) image = pool_crops(align_crops(item.crops), LedPooling::kMax);
-    Result<SignReading> r = read_candidate(std::move(image), item.kind);
+    Result<SignReading> r = read_candidate(reader, std::move(image), item.kind);
     ++stats.crops_read;
     // Pooling fills the rows PWM flicker left dark, but whatever is bright in only one frame (a rain
     // streak, a crop misplaced by a jittering box) is in the pool too: a sign whose pooled crop gives no
@@ -312,7 +343,7 @@ void SpeedReader::run_job(Job& job, std::vector<SpeedReading>& out, SpeedReaderS
     // read no text at all: 50 of 60 and 7 of 30. The retry's single frames misread more (a flickered 60 as
     // 20), which costs agreement, not precision: one mixed-drive sign lost, no wrong value.
     if (pooled && r && !r->parsed.value_mph) {
-      Result<SignReading> single = read_candidate(item.crops.back(), item.kind);
+      Result<SignReading> single = read_candidate(reader, item.crops.back(), item.kind);
       ++stats.crops_read;
       if (single && single->parsed.value_mph) r = std::move(single);
     }
@@ -335,7 +366,8 @@ void SpeedReader::run_job(Job& job, std::vector<SpeedReading>& out, SpeedReaderS
   }
   if (!job.full_frame.empty()) {
     ++stats.full_passes;
-    auto r = reader_->read_frame(job.full_frame);
+    const auto t_full = std::chrono::steady_clock::now();
+    auto r = reader.read_frame(job.full_frame);
     if (!r) {
       ++stats.errors;
       spdlog::warn("speed: full-frame OCR failed on frame {}: {}", job.full_frame_index, r.error().message);
@@ -356,37 +388,49 @@ void SpeedReader::run_job(Job& job, std::vector<SpeedReading>& out, SpeedReaderS
         out.push_back(std::move(reading));
       }
     }
+    stats.full_frame_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_full).count();
   }
   stats.ocr_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 std::vector<SpeedReading> SpeedReader::poll() {
   std::vector<SpeedReading> out;
-  if (!worker_) {
+  if (mode_ == SpeedReaderMode::kSync) {
     out.swap(ready_);
     return out;
   }
-  std::lock_guard lock(worker_->mutex);
-  out.swap(worker_->done);
+  for (Worker* w : {candidate_worker_.get(), full_worker_.get()}) {
+    if (!w) continue;
+    std::lock_guard lock(w->mutex);
+    for (auto& r : w->done) out.push_back(std::move(r));
+    w->done.clear();
+  }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const SpeedReading& a, const SpeedReading& b) { return a.frame < b.frame; });
   return out;
 }
 
 void SpeedReader::drain() {
-  if (!worker_) return;
-  std::unique_lock lock(worker_->mutex);
-  worker_->wake.wait(lock, [&] { return !worker_->pending && !worker_->busy; });
+  for (Worker* w : {candidate_worker_.get(), full_worker_.get()}) {
+    if (!w) continue;
+    std::unique_lock lock(w->mutex);
+    w->wake.wait(lock, [&] { return !w->pending && !w->busy; });
+  }
 }
 
 SpeedReaderStats SpeedReader::stats() const {
   SpeedReaderStats s = sync_stats_;
-  if (worker_) {
-    std::lock_guard lock(worker_->mutex);
-    s.passes = worker_->stats.passes;
-    s.full_passes = worker_->stats.full_passes;
-    s.crops_read = worker_->stats.crops_read;
-    s.errors = worker_->stats.errors;
-    s.ocr_seconds = worker_->stats.ocr_seconds;
-    s.jobs_replaced = worker_->stats.jobs_replaced;
+  for (const Worker* w : {candidate_worker_.get(), full_worker_.get()}) {
+    if (!w) continue;
+    std::lock_guard lock(w->mutex);
+    s.passes += w->stats.passes;
+    s.full_passes += w->stats.full_passes;
+    s.crops_read += w->stats.crops_read;
+    s.errors += w->stats.errors;
+    s.ocr_seconds += w->stats.ocr_seconds;
+    s.full_frame_seconds += w->stats.full_frame_seconds;
+    s.jobs_replaced += w->stats.jobs_replaced;
   }
   return s;
 }

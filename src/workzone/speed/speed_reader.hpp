@@ -50,13 +50,14 @@ enum class SpeedReaderMode {
 };
 
 struct SpeedReaderStats {
-  std::int64_t submitted = 0;      // frames given to submit()
-  std::int64_t passes = 0;         // candidate passes run
-  std::int64_t full_passes = 0;    // full-frame passes run
-  std::int64_t crops_read = 0;     // candidate crops OCR'd
-  std::int64_t jobs_replaced = 0;  // async: pending jobs overwritten by a fresher frame before the worker
-  std::int64_t errors = 0;         // OCR errors (the pass is skipped; the run goes on)
-  double ocr_seconds = 0.0;        // time inside OCR
+  std::int64_t submitted = 0;       // frames given to submit()
+  std::int64_t passes = 0;          // candidate passes run
+  std::int64_t full_passes = 0;     // full-frame passes run
+  std::int64_t crops_read = 0;      // candidate crops OCR'd
+  std::int64_t jobs_replaced = 0;   // async: pending jobs overwritten by a fresher frame before the worker
+  std::int64_t errors = 0;          // OCR errors (the pass is skipped; the run goes on)
+  double ocr_seconds = 0.0;         // time inside OCR
+  double full_frame_seconds = 0.0;  // of which in full-frame passes
 };
 
 class SpeedReader {
@@ -86,15 +87,16 @@ class SpeedReader {
   struct Worker;
 
  private:
-  SpeedReader(const SpeedConfig& config, SpeedReaderMode mode, std::unique_ptr<Ocr> ocr);
-  void run_job(Job& job, std::vector<SpeedReading>& out, SpeedReaderStats& stats);
+  SpeedReader(const SpeedConfig& config, SpeedReaderMode mode, std::vector<std::unique_ptr<Ocr>> ocrs);
+  std::unique_ptr<Worker> start_worker(std::unique_ptr<Ocr> ocr, double hz);
+  static void run_job(Job& job, SignReader& reader, std::vector<SpeedReading>& out, SpeedReaderStats& stats);
   /// One candidate crop (pooled for LED kinds): LED text by its line reader, anything else (and LED crops
   /// in which no panel or lit lines were found) by text detection and recognition.
-  Result<SignReading> read_candidate(cv::Mat image, SignKind kind);
+  static Result<SignReading> read_candidate(SignReader& reader, cv::Mat image, SignKind kind);
 
   SpeedConfig config_;
   SpeedReaderMode mode_;
-  std::unique_ptr<Ocr> ocr_;
+  std::unique_ptr<Ocr> ocr_;  // sync only: async workers own theirs
   std::unique_ptr<SignReader> reader_;
   // Recent crops per LED candidate (caller thread only), for the multi-frame reconstruction.
   struct LedHistory {
@@ -105,7 +107,9 @@ class SpeedReader {
   std::vector<LedHistory> led_;
   std::int64_t last_full_submit_ = -1000000;
   double last_full_time_ = -1e9;
-  std::unique_ptr<Worker> worker_;  // async only
+  // Async only: candidates at ocr_hz, and the full frame at full_frame_hz (none when it is 0).
+  std::unique_ptr<Worker> candidate_worker_;
+  std::unique_ptr<Worker> full_worker_;
   // Sync-mode state (caller thread only).
   std::vector<SpeedReading> ready_;
   SpeedReaderStats sync_stats_;
