@@ -406,6 +406,32 @@ TEST(SpeedEval, CountsWrongValuesAdvisoryAndMisses) {
   EXPECT_NE(speed_eval_markdown(*r).find("| 55 | 35 | 1 |"), std::string::npos);
 }
 
+// A live source's confirmation can arrive after its sign has left the frame: it names the frame its box is
+// from, and is scored against the sign there.
+TEST(SpeedEval, ScoresALateConfirmationByTheFrameItsBoxIsFrom) {
+  const nlohmann::json truth = {{"fps", 30.0},
+                                {"signs",
+                                 {{{"id", 0},
+                                   {"kind", "r2_1"},
+                                   {"value_mph", 45},
+                                   {"regulatory", true},
+                                   {"first_legible_frame", 10},
+                                   {"boxes", {{20, 100, 100, 20, 25}, {21, 110, 100, 21, 26}}}}}}};
+  nlohmann::json late = {{"type", "speed_sign"},      {"frame", 40},
+                         {"class", "regulatory"},     {"value_mph", 45},
+                         {"box", {110, 100, 21, 26}}, {"box_frame", 21}};
+  auto r = evaluate_speed(truth, {late});
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ((*r)["read"], 1);
+  EXPECT_EQ((*r)["unmatched_limits"], 0);
+  EXPECT_NEAR((*r)["seconds_to_confirm"]["median"].get<double>(), 30.0 / 30.0, 1e-9);
+  late.erase("box_frame");
+  r = evaluate_speed(truth, {late});
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ((*r)["read"], 0);
+  EXPECT_EQ((*r)["unmatched_limits"], 1);
+}
+
 // Three board passes: one read, one whose value phase is never legible (rightly unread), one showing both
 // phases but missed. Of the passes showing both phases, one of two was read.
 TEST(SpeedEval, CountsBoardPassesShowingBothPhasesApart) {

@@ -404,6 +404,32 @@ TEST(SignTracker, ALateReadingCountsForTheTrackItsCandidateWasOn) {
   EXPECT_EQ(all[0].frame, 21);  // the second reading: the tracker's own min_readings is 2
 }
 
+// The sign has left the frame when its readings arrive: the decision's sign is where and when the track
+// last saw it, not where the late crops were taken.
+TEST(SignTracker, ATrackRemembersWhereAndWhenItsSignWasLastSeen) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  std::vector<int> ids;
+  const auto sign_at = [](int f) {
+    return SignObservation{cv::Rect2f(300.0F + 8.0F * static_cast<float>(f), 100, 40, 50), SignKind::kR2_1,
+                           std::nullopt, 0.0F};
+  };
+  for (int f = 0; f < 20; ++f) tracker.update(f, {sign_at(f)}, &ids);
+  const int sign = ids.at(0);
+  std::vector<SignDecision> all;
+  for (int f = 20; f < 26; ++f) {
+    SignObservation late{sign_at(f - 15).box, SignKind::kR2_1,
+                         text("SPEED LIMIT 45", SignColour::kWhite, SignKind::kR2_1), 0.9F};
+    late.read_for_track = sign;
+    for (auto& d : tracker.update(f, {late}, &ids)) all.push_back(d);
+  }
+  ASSERT_EQ(all.size(), 1U);
+  const auto seen = tracker.last_seen(sign);
+  ASSERT_TRUE(seen.has_value());
+  EXPECT_EQ(seen->frame, 19);
+  EXPECT_EQ(seen->box, sign_at(19).box);
+  EXPECT_FALSE(tracker.last_seen(sign + 100).has_value());
+}
+
 TEST(SignTracker, ShortSightingYieldsNoLimit) {
   SignTracker tracker(SpeedConfirmConfig{});
   for (int f = 0; f < 10; ++f)

@@ -218,9 +218,9 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
   return out;
 }
 
-std::optional<cv::Rect2f> SignTracker::last_box(int track_id) const {
+std::optional<SignTracker::SeenBox> SignTracker::last_seen(int track_id) const {
   for (const auto& t : tracks_)
-    if (t.id == track_id) return t.motion.box;
+    if (t.id == track_id) return SeenBox{t.motion.box, t.motion.frame};
   return std::nullopt;
 }
 

@@ -52,8 +52,13 @@ class SignTracker {
   std::vector<SignDecision> update(std::int64_t frame, const std::vector<SignObservation>& observations,
                                    std::vector<int>* ids = nullptr, bool new_frame = true);
   std::size_t track_count() const { return tracks_.size(); }
-  /// Where a track's sign was last seen (not by a late reading or a coasted box); nullopt for no such track.
-  std::optional<cv::Rect2f> last_box(int track_id) const;
+  struct SeenBox {
+    cv::Rect2f box;
+    std::int64_t frame = 0;
+  };
+  /// Where and when a track's sign was last seen (not by a late reading or a coasted box); nullopt for no
+  /// such track.
+  std::optional<SeenBox> last_seen(int track_id) const;
   void clear() { tracks_.clear(); }
 
  private:

@@ -71,10 +71,12 @@ Result<json> evaluate_speed(const json& truth, const std::vector<json>& events) 
       const cv::Rect2d box(e["box"][0].get<double>(), e["box"][1].get<double>(), e["box"][2].get<double>(),
                            e["box"][3].get<double>());
       double best = 0.1;
+      // The box is from box_frame: on a live source a confirmation can come after its sign left the frame.
+      const std::int64_t box_frame = e.value("box_frame", c.frame);
       for (std::size_t i = 0; i < signs.size(); ++i) {
         // The event's box is the detection's (jittered, maybe a frame late); look at neighbouring frames too.
         for (std::int64_t df : {0, -1, 1, -2, 2}) {
-          auto it = boxes[i].find(c.frame + df);
+          auto it = boxes[i].find(box_frame + df);
           if (it == boxes[i].end()) continue;
           const double v = iou(box, it->second);
           if (v > best) best = v, c.sign = static_cast<int>(i);

@@ -261,12 +261,18 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
                           {"box", box_json(obs[i].box)}});
   }
 
-  // Where a track's sign is: its observation in this frame, else where the track last saw it (a late
-  // reading's box is where the sign was when the crop was taken, up to a second ago).
-  const auto track_box = [&](int track) -> std::optional<cv::Rect2f> {
+  // Where a track's sign is: its observation in this frame, else where and when the track last saw it (a
+  // live source's reading arrives up to a second after its crop, when the sign may have left the frame).
+  const auto track_box = [&](int track) -> std::optional<SignTracker::SeenBox> {
     for (std::size_t i = 0; i < obs.size() && i < ids.size(); ++i)
-      if (ids[i] == track && !obs[i].read_for_track) return obs[i].box;
-    return tracker_.last_box(track);
+      if (ids[i] == track && !obs[i].read_for_track) return SignTracker::SeenBox{obs[i].box, p.frame};
+    return tracker_.last_seen(track);
+  };
+  const auto add_box = [&](nlohmann::json& j, int track) {
+    if (const auto seen = track_box(track)) {
+      j["box"] = box_json(seen->box);
+      j["box_frame"] = seen->frame;
+    }
   };
   const auto write_events = [&](const std::vector<SpeedEvent>& events, const SignDecision* d) {
     for (const auto& e : events) {
@@ -285,7 +291,7 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
         j["track_id"] = d->track_id;
         j["source"] = to_string(d->source);
         j["confidence"] = std::round(d->confidence * 1000.0) / 1000.0;
-        if (const auto box = track_box(d->track_id)) j["box"] = box_json(*box);
+        add_box(j, d->track_id);
       }
       if (e.field == "speed_limit_mph" && e.to) ++limits_confirmed_;
       out.events.push_back(std::move(j));
@@ -305,7 +311,7 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
                         {"confidence", std::round(d.confidence * 1000.0) / 1000.0},
                         {"reason", d.reason}};
     if (!d.condition.empty()) j["condition"] = d.condition;
-    if (const auto box = track_box(d.track_id)) j["box"] = box_json(*box);
+    add_box(j, d.track_id);
     out.events.push_back(std::move(j));
     write_events(limits_.update(p.frame, {d}, zone), &d);
   }
