@@ -226,6 +226,18 @@ TEST(SpeedReader, AsyncReadsTheFullFrameBesideTheCandidates) {
                              [](const SpeedReading& a, const SpeedReading& b) { return a.frame < b.frame; }));
 }
 
+TEST(SpeedStage, AsyncReadingAsksForItsOwnNumberOfReadings) {
+  SpeedConfig config;
+  config.confirm.min_readings = 3;
+  config.confirm.min_readings_async = 2;
+  EXPECT_EQ(confirm_rules(config.confirm, SpeedReaderMode::kSync).min_readings, 3);
+  EXPECT_EQ(confirm_rules(config.confirm, SpeedReaderMode::kAsync).min_readings, 2);
+  EXPECT_EQ(confirm_rules(config.confirm, SpeedReaderMode::kAsync).min_track_frames,
+            config.confirm.min_track_frames);
+  EXPECT_EQ(SpeedConfig{}.confirm.min_readings, 3) << "sync's default";
+  EXPECT_EQ(SpeedConfig{}.confirm.min_readings_async, 2);
+}
+
 TEST(SpeedStage, AReadingWithAValueIsNotDisplacedByALegendAlone) {
   const TextContext digital{SignColour::kWhite, SignKind::kDigitalSign, false};
   const SpeedText limit_65 = parse_speed_text("SPEED LIMIT 65", digital);

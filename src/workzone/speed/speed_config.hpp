@@ -10,6 +10,13 @@ struct SpeedConfirmConfig {
   int min_track_frames = 15;
   double min_agreement = 0.80;
   int min_readings = 2;  // OCR runs at ~2-5 Hz, so one sign yields a handful of readings
+  // In place of min_readings when OCR runs asynchronously (live sources): the worker reads a sign 2-3 times
+  // per second there, not 10, and a sign is legible for 1-1.5 s, so 3 readings were rarely reached (paced
+  // replays of 12 dev drives at ocr_hz 5: 24 of 51 signs confirmed at 3, 36 at 2, no wrong value). Readings a
+  // third of a second apart also misread less alike than sync's consecutive ones: dev and unseen degraded
+  // sync readings thinned to every third pass confirm 432 tracks at 2 readings, none wrong; unthinned, 2
+  // readings confirm 2 wrong values (misreads of adjacent frames agree), hence sync's 3.
+  int min_readings_async = 2;
   // Message boards: confidence-weighted vote over frames and phases (reference: 1.2 and 0.55).
   double board_min_weight = 1.2;
   double board_min_dominance = 0.55;
@@ -40,6 +47,7 @@ void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, Sp
   v.integer("min_track_frames", c.min_track_frames, 1, 1000);
   v.number("min_agreement", c.min_agreement, 0.5, 1.0);
   v.integer("min_readings", c.min_readings, 1, 100);
+  v.integer("min_readings_async", c.min_readings_async, 1, 100);
   v.number("board_min_weight", c.board_min_weight, 0.0, 100.0);
   v.number("board_min_dominance", c.board_min_dominance, 0.5, 1.0);
   v.number("board_phrase_weight", c.board_phrase_weight, 0.0, 10.0);

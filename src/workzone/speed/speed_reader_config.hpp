@@ -11,22 +11,28 @@ namespace workzone {
 struct SpeedConfig {
   // Off skips loading the OCR models entirely (timeline speed columns stay empty).
   bool enabled = true;
-  // Live sources: the worker thread starts a candidate OCR pass at most this often. Each pass reads the
-  // freshest candidates; 3 Hz gives a sign legible for 1.5 s about 4 readings (min_readings is 2).
-  double ocr_hz = 3.0;
-  // Live sources: a full-frame text-detection pass this often, for signs no detector proposed (what it
-  // finds becomes a tracked region, read at ocr_hz from then on). It costs ~85 ms at det_max_side 960, so 3
-  // Hz takes ~25% of a core. A sign is legible for 1-2 s at 65 mph and a region needs 15 frames of track to
-  // confirm, so a pass must find a sign early: in low-sun glare no proposal finds signs until they are
-  // large, and the pass is what finds them. Dev degraded seeds 11-25, sync: every 30th frame read 40 of 75
-  // signs (glare 1 of 20), every 10th 44 (glare 3). The price, replaying a file alone on this 2-core machine:
-  // 40.8 -> 29.4 fps on a clear drive (speed-static seed 11), 74.5 -> 45.8 on a glare drive. For batch
-  // throughput over recall in glare, set full_frame_every: 30 (and full_frame_hz: 1).
-  double full_frame_hz = 3.0;
+  // Live sources: the candidate worker starts a pass at most this often, each on the freshest frame's
+  // candidates (largest first, up to max_candidates). A pass takes ~100 ms alone on this 2-core machine and
+  // ~300 ms beside the frame loop and the full-frame worker. Paced replays of dev drives (static, digital,
+  // boards, degraded seeds 11-13, 51 signs, full_frame_hz 1) confirmed at 5 Hz 36 signs and at 10 Hz 33
+  // (6.3 passes/s reached: the two cores are the limit), no wrong value; 3 Hz with both passes on one
+  // worker had confirmed 11.
+  double ocr_hz = 5.0;
+  // The full-frame text-detection pass, for signs no detector proposed (what it finds becomes a tracked
+  // region, read with the candidates from then on). ~170 ms alone at det_max_side 960. A sign is legible
+  // for 1-2 s at 65 mph and a region needs 15 frames of track to confirm, so a pass must find a sign early:
+  // in low-sun glare no proposal finds signs until they are large, and the pass is what finds them.
+  // Live sources run it on a worker of its own at full_frame_hz: on the paced dev drives above, 1 Hz
+  // confirmed 36 of 51 signs and 2 Hz 32, the candidates' readings being what the cores run short of; with
+  // more cores, raise it. Replays use full_frame_every instead: dev degraded seeds 11-25, sync, every 30th
+  // frame read 40 of 75 signs (glare 1 of 20), every 10th 44 (glare 3). The price, replaying a file alone on
+  // this 2-core machine: 40.8 -> 29.4 fps on a clear drive (speed-static seed 11), 74.5 -> 45.8 on a glare
+  // drive. For batch throughput over recall in glare, set full_frame_every: 30.
+  double full_frame_hz = 1.0;
   // Replay/offline runs are synchronous and deterministic: candidates are read on every k-th processed
   // frame (30 fps / 3 = 10 readings per second of media) and the full frame every full_frame_every-th.
   int sync_every = 3;
-  int full_frame_every = 10;  // 0 = never; 10 = 3 times per second of 30 fps media, like full_frame_hz
+  int full_frame_every = 10;  // 0 = never; 10 = 3 times per second of 30 fps media
   // Candidates whose box is shorter than this (native pixels) are not read: below ~22 px the numeral of an
   // R2-1 is under 9 px tall and misreads (30 -> 50) arrive early enough to confirm a wrong value (measured
   // on generated drives at 16 px: one wrong limit in 8 signs).

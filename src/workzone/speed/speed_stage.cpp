@@ -65,6 +65,15 @@ FrameVote frame_vote(const SpeedText& kept, float kept_confidence, const SpeedTe
   return vote;
 }
 
+SpeedConfirmConfig confirm_rules(const SpeedConfirmConfig& config, SpeedReaderMode mode) {
+  SpeedConfirmConfig rules = config;
+  if (mode == SpeedReaderMode::kAsync) rules.min_readings = config.min_readings_async;
+  return rules;
+}
+
+SpeedStage::SpeedStage(std::unique_ptr<SpeedReader> reader, const SpeedConfig& config)
+    : reader_(std::move(reader)), config_(config), tracker_(confirm_rules(config.confirm, reader_->mode())) {}
+
 SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image, ZoneState zone) {
   std::vector<SpeedCandidate> candidates = speed_candidates(p.detections, image);
   const auto covered_by = [&](const cv::Rect2f& box) {

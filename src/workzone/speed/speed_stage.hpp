@@ -43,10 +43,12 @@ struct FrameVote {
 FrameVote frame_vote(const SpeedText& kept, float kept_confidence, const SpeedText& other,
                      float other_confidence);
 
+/// The tracker's rules for a reader mode: async reads a sign less often, so it needs fewer readings.
+SpeedConfirmConfig confirm_rules(const SpeedConfirmConfig& config, SpeedReaderMode mode);
+
 class SpeedStage {
  public:
-  SpeedStage(std::unique_ptr<SpeedReader> reader, const SpeedConfig& config)
-      : reader_(std::move(reader)), config_(config), tracker_(config.confirm) {}
+  SpeedStage(std::unique_ptr<SpeedReader> reader, const SpeedConfig& config);
 
   /// One processed frame. `zone` is the temporal core's state for this frame (a zone end clears limits).
   SpeedStepOutput step(const FramePerception& perception, const cv::Mat& native_frame, ZoneState zone);
@@ -65,7 +67,7 @@ class SpeedStage {
   SpeedStepOutput consume(const std::vector<SpeedCandidate>& candidates, std::vector<SpeedReading> readings,
                           ZoneState zone, const cv::Mat& image);
 
-  std::unique_ptr<SpeedReader> reader_;
+  std::unique_ptr<SpeedReader> reader_;  // first: the tracker's rules depend on its mode
   SpeedConfig config_;
   TextRegionTracker regions_;
   // The last frame seen by step(), for finish().
