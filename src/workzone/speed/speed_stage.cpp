@@ -186,13 +186,25 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
     // A reading of an earlier frame (live: OCR runs at its own rate) goes to the track its candidate was on
     // then. By box overlap with this frame's candidates it was lost whenever the sign had moved on: a paced
     // replay of a generated drive (static seed 11, readings 10-30 frames late) confirmed none of 4 signs.
-    if (!r.full_frame && r.frame < p.frame && r.candidate >= 0) {
-      const auto then = candidate_tracks_.find(r.frame);
-      if (then != candidate_tracks_.end() && static_cast<std::size_t>(r.candidate) < then->second.size() &&
-          then->second[static_cast<std::size_t>(r.candidate)] >= 0) {
+    // A late full-frame reading likewise goes to the track of the candidate it overlapped in its own frame:
+    // matched against this frame's boxes instead, a paced unseen static drive's "SPEED LIMIT 70" of 15
+    // frames before went to a text region left behind by the sign, which confirmed the 70 on that box.
+    if (r.frame < p.frame) {
+      int track = -1;
+      if (const auto then = candidate_tracks_.find(r.frame); then != candidate_tracks_.end()) {
+        const auto& tracked = then->second;
+        if (!r.full_frame && r.candidate >= 0 && static_cast<std::size_t>(r.candidate) < tracked.size())
+          track = tracked[static_cast<std::size_t>(r.candidate)].track;
+        double best_iou = 0.05;
+        for (std::size_t c = 0; r.full_frame && c < tracked.size(); ++c) {
+          const double v = box_iou(r.box, tracked[c].box);
+          if (tracked[c].track >= 0 && v > best_iou) track = tracked[c].track, best_iou = v;
+        }
+      }
+      if (track >= 0) {
         reading_obs.back() = static_cast<int>(obs.size());
         SignObservation late{r.box, r.kind, r.reading.parsed, r.reading.confidence};
-        late.read_for_track = then->second[static_cast<std::size_t>(r.candidate)];
+        late.read_for_track = track;
         obs.push_back(std::move(late));
         continue;
       }
@@ -241,11 +253,13 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
   std::vector<int> ids;
   const std::vector<SignDecision> decisions = tracker_.update(p.frame, obs, &ids, new_frame);
   if (new_frame) {
-    std::vector<int>& tracks = candidate_tracks_[p.frame];
-    tracks.assign(candidates.size(), -1);
-    for (std::size_t i = 0; i < candidates.size(); ++i)
+    std::vector<TrackedCandidate>& tracked = candidate_tracks_[p.frame];
+    tracked.clear();
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      tracked.push_back({candidates[i].box, -1});
       if (obs_of[i] >= 0 && static_cast<std::size_t>(obs_of[i]) < ids.size())
-        tracks[i] = ids[static_cast<std::size_t>(obs_of[i])];
+        tracked.back().track = ids[static_cast<std::size_t>(obs_of[i])];
+    }
     // A reading older than a few seconds is of no use to a track (they end after max_missed_frames).
     candidate_tracks_.erase(candidate_tracks_.begin(), candidate_tracks_.lower_bound(p.frame - 150));
   }
@@ -271,10 +285,13 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
   }
 
   // Where a track's sign is: its observation in this frame, else where and when the track last saw it (a
-  // live source's reading arrives up to a second after its crop, when the sign may have left the frame).
+  // live source's reading arrives up to a second after its crop, when the sign may have left the frame). A
+  // coasted box is not a sighting: the detector keeps reporting a sign for frames after it left (a paced
+  // unseen static drive confirmed its 70 five frames after the sign had gone, at the coasted box).
   const auto track_box = [&](int track) -> std::optional<SignTracker::SeenBox> {
     for (std::size_t i = 0; i < obs.size() && i < ids.size(); ++i)
-      if (ids[i] == track && !obs[i].read_for_track) return SignTracker::SeenBox{obs[i].box, p.frame};
+      if (ids[i] == track && !obs[i].read_for_track && !obs[i].coasted)
+        return SignTracker::SeenBox{obs[i].box, p.frame};
     return tracker_.last_seen(track);
   };
   const auto add_box = [&](nlohmann::json& j, int track) {

@@ -77,9 +77,13 @@ class SpeedStage {
   SignTracker tracker_;
   SpeedLimitTracker limits_;
   std::set<std::pair<int, int>> cues_emitted_;  // (track, cue) pairs already reported
-  // Recent frames' candidate -> track id (-1: none), so a reading that arrives frames later (async) counts
-  // for the track its candidate was on, wherever the sign has moved since.
-  std::map<std::int64_t, std::vector<int>> candidate_tracks_;
+  // Recent frames' candidates with their track ids (-1: none), so a reading that arrives frames later
+  // (async) counts for the track its candidate was on, wherever the sign has moved since.
+  struct TrackedCandidate {
+    cv::Rect2f box;
+    int track = -1;
+  };
+  std::map<std::int64_t, std::vector<TrackedCandidate>> candidate_tracks_;
   int limits_confirmed_ = 0;
   std::int64_t readings_ = 0;
 };
