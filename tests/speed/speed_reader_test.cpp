@@ -166,6 +166,20 @@ TEST(SpeedReader, AWashedOutFrameInThePoolDoesNotHideTheValue) {
   EXPECT_GE(read, frames / 2) << read << " of " << frames << " frames read after a washed-out one";
 }
 
+// Every frame of a clip submitted to an async reader as fast as it takes them, then drained: all readings in
+// poll order.
+std::vector<SpeedReading> read_clip_async(SpeedReader& reader, const Clip& clip) {
+  std::vector<SpeedReading> all;
+  for (std::size_t i = 0; i < clip.frames.size(); ++i) {
+    const auto& p = clip.perception[i];
+    reader.submit(p.frame, p.time_sec, clip.frames[i], speed_candidates(p.detections, clip.frames[i]));
+    for (auto& r : reader.poll()) all.push_back(std::move(r));
+  }
+  reader.drain();
+  for (auto& r : reader.poll()) all.push_back(std::move(r));
+  return all;
+}
+
 TEST(SpeedReader, AsyncDeliversReadingsForSubmittedFrames) {
   REQUIRE_MODELS();
   const Clip clip = render_clip("speed-static", 3, "r2_1", 20);
@@ -174,14 +188,7 @@ TEST(SpeedReader, AsyncDeliversReadingsForSubmittedFrames) {
   config.full_frame_hz = 0.0;
   auto reader = make_reader(SpeedReaderMode::kAsync, config);
   ASSERT_TRUE(reader);
-  std::vector<SpeedReading> all;
-  for (std::size_t i = 0; i < clip.frames.size(); ++i) {
-    const auto& p = clip.perception[i];
-    reader->submit(p.frame, p.time_sec, clip.frames[i], speed_candidates(p.detections, clip.frames[i]));
-    for (auto& r : reader->poll()) all.push_back(std::move(r));
-  }
-  reader->drain();
-  for (auto& r : reader->poll()) all.push_back(std::move(r));
+  const std::vector<SpeedReading> all = read_clip_async(*reader, clip);
   const auto s = reader->stats();
   EXPECT_EQ(s.submitted, 20);
   EXPECT_GE(s.passes, 1);
@@ -206,14 +213,7 @@ TEST(SpeedReader, AsyncReadsTheFullFrameBesideTheCandidates) {
   config.full_frame_hz = 10.0;
   auto reader = make_reader(SpeedReaderMode::kAsync, config);
   ASSERT_TRUE(reader);
-  std::vector<SpeedReading> all;
-  for (std::size_t i = 0; i < clip.frames.size(); ++i) {
-    const auto& p = clip.perception[i];
-    reader->submit(p.frame, p.time_sec, clip.frames[i], speed_candidates(p.detections, clip.frames[i]));
-    for (auto& r : reader->poll()) all.push_back(std::move(r));
-  }
-  reader->drain();
-  for (auto& r : reader->poll()) all.push_back(std::move(r));
+  const std::vector<SpeedReading> all = read_clip_async(*reader, clip);
   const auto s = reader->stats();
   EXPECT_GE(s.passes, 1);
   EXPECT_GE(s.full_passes, 1);

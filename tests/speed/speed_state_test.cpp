@@ -368,16 +368,19 @@ TEST(SignTracker, TheSignsOwnBoxFurtherOnStillTakesItsTrackFromACoastedBox) {
   EXPECT_EQ(ids[0], -1);
 }
 
+// An R2-1 without a reading drifting right by 8 px a frame: where a sign approached on the right is in frame
+// f.
+SignObservation sign_at(int f) {
+  return SignObservation{cv::Rect2f(300.0F + 8.0F * static_cast<float>(f), 100, 40, 50), SignKind::kR2_1,
+                         std::nullopt, 0.0F};
+}
+
 // Live sources: OCR runs behind the frame loop, so a reading arrives 10-30 frames after its crop was taken,
 // when the sign has moved on. It counts for the track its candidate was on, whatever its box; it neither
 // counts a frame nor starts a track.
 TEST(SignTracker, ALateReadingCountsForTheTrackItsCandidateWasOn) {
   SignTracker tracker(SpeedConfirmConfig{});
   std::vector<int> ids;
-  const auto sign_at = [](int f) {
-    return SignObservation{cv::Rect2f(300.0F + 8.0F * static_cast<float>(f), 100, 40, 50), SignKind::kR2_1,
-                           std::nullopt, 0.0F};
-  };
   int sign = -1;
   for (int f = 0; f < 20; ++f) {
     EXPECT_TRUE(tracker.update(f, {sign_at(f)}, &ids).empty());
@@ -409,10 +412,6 @@ TEST(SignTracker, ALateReadingCountsForTheTrackItsCandidateWasOn) {
 TEST(SignTracker, ATrackRemembersWhereAndWhenItsSignWasLastSeen) {
   SignTracker tracker(SpeedConfirmConfig{});
   std::vector<int> ids;
-  const auto sign_at = [](int f) {
-    return SignObservation{cv::Rect2f(300.0F + 8.0F * static_cast<float>(f), 100, 40, 50), SignKind::kR2_1,
-                           std::nullopt, 0.0F};
-  };
   for (int f = 0; f < 20; ++f) tracker.update(f, {sign_at(f)}, &ids);
   const int sign = ids.at(0);
   std::vector<SignDecision> all;
