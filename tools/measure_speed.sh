@@ -3,13 +3,16 @@
 #
 #   tools/measure_speed.sh [--bin build/release/workzone] [--out out/measure_speed] \
 #                          [--seeds "501 502 503 504 505"] [--scenarios "speed-static speed-digital ..."] \
-#                          [--config FILE] [--run-args "--speed-mode sync"]
+#                          [--config FILE] [--run-args "--speed-mode sync"] [--paced]
 #
 # For every scenario x seed: `workzone synth` (drive.mp4 + speed_truth.json; values, layout, background and,
 # for speed-degraded, the degradation all follow from the seed), `workzone run` with the default config (or
 # --config), `workzone eval-speed`; then tools/speed_table.py prints one table per scenario. Everything goes
 # to OUT (drives are deleted after scoring unless KEEP=1); the tables also to OUT/tables.md.
 # Development used seeds 1-50; keep 501+ for measurement only.
+# --paced replays each drive like a live camera (a GStreamer pipeline ending in `appsink sync=true`, so the
+# frame loop runs at 30 fps and OCR reads on its worker at speed.ocr_hz): the live path's numbers. Paced drives
+# run one at a time, in real time (~40 s each), and need the GStreamer plugins scripts/setup.sh installs.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 bin="$here/build/release/bin/workzone"
@@ -18,6 +21,7 @@ seeds="501 502 503 504 505"
 scenarios="speed-static speed-digital speed-board speed-mixed speed-degraded"
 config=""
 run_args=""
+paced=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --bin) bin="$2"; shift 2 ;;
@@ -26,7 +30,8 @@ while [[ $# -gt 0 ]]; do
     --scenarios) scenarios="$2"; shift 2 ;;
     --config) config="$2"; shift 2 ;;
     --run-args) run_args="$2"; shift 2 ;;
-    -h|--help) sed -n 2,13p "$0"; exit 0 ;;
+    --paced) paced=1; shift ;;
+    -h|--help) sed -n 2,16p "$0"; exit 0 ;;
     *) echo "measure_speed: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -41,8 +46,12 @@ for sc in $scenarios; do
       "$bin" synth --scenario "$sc" --seed "$seed" --out "$d/drive" > "$d/synth.log" 2>&1
       cargs=()
       [[ -n "$config" ]] && cargs=(--config "$config")
+      input="$d/drive/drive.mp4"
+      if [[ $paced == 1 ]]; then
+        input="filesrc location=$input ! decodebin ! videoconvert ! video/x-raw,format=BGR ! appsink sync=true"
+      fi
       # shellcheck disable=SC2086
-      "$bin" run --input "$d/drive/drive.mp4" --out "$d/run" --quiet "${cargs[@]}" $run_args > "$d/run.log" 2>&1
+      "$bin" run --input "$input" --out "$d/run" --quiet "${cargs[@]}" $run_args > "$d/run.log" 2>&1
       "$bin" eval-speed --truth "$d/drive/speed_truth.json" --run "$d/run" --out "$d/eval" > /dev/null
       cp "$d/drive/speed_truth.json" "$d/speed_truth.json"
       [[ "${KEEP:-0}" == 1 ]] || rm -rf "$d/drive"
