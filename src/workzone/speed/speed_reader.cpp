@@ -156,12 +156,7 @@ std::unique_ptr<SpeedReader::Worker> SpeedReader::start_worker(std::unique_ptr<O
       run_job(job, *w.reader, out, s);
       lock.lock();
       for (auto& r : out) w.done.push_back(std::move(r));
-      w.stats.passes += s.passes;
-      w.stats.full_passes += s.full_passes;
-      w.stats.crops_read += s.crops_read;
-      w.stats.errors += s.errors;
-      w.stats.ocr_seconds += s.ocr_seconds;
-      w.stats.full_frame_seconds += s.full_frame_seconds;
+      w.stats += s;
       w.busy = false;
       w.wake.notify_all();
     }
@@ -290,7 +285,6 @@ void SpeedReader::submit(std::int64_t frame, double time_sec, const cv::Mat& nat
     full.full_frame = std::move(job.full_frame);
     full.full_frame_index = job.full_frame_index;
     full.full_frame_time = job.full_frame_time;
-    job.full_frame = cv::Mat();
     post(*full_worker_, std::move(full));
   }
   if (!job.items.empty()) post(*candidate_worker_, std::move(job));
@@ -424,13 +418,7 @@ SpeedReaderStats SpeedReader::stats() const {
   for (const Worker* w : {candidate_worker_.get(), full_worker_.get()}) {
     if (!w) continue;
     std::lock_guard lock(w->mutex);
-    s.passes += w->stats.passes;
-    s.full_passes += w->stats.full_passes;
-    s.crops_read += w->stats.crops_read;
-    s.errors += w->stats.errors;
-    s.ocr_seconds += w->stats.ocr_seconds;
-    s.full_frame_seconds += w->stats.full_frame_seconds;
-    s.jobs_replaced += w->stats.jobs_replaced;
+    s += w->stats;
   }
   return s;
 }

@@ -58,6 +58,18 @@ struct SpeedReaderStats {
   std::int64_t errors = 0;          // OCR errors (the pass is skipped; the run goes on)
   double ocr_seconds = 0.0;         // time inside OCR
   double full_frame_seconds = 0.0;  // of which in full-frame passes
+
+  SpeedReaderStats& operator+=(const SpeedReaderStats& o) {
+    submitted += o.submitted;
+    passes += o.passes;
+    full_passes += o.full_passes;
+    crops_read += o.crops_read;
+    jobs_replaced += o.jobs_replaced;
+    errors += o.errors;
+    ocr_seconds += o.ocr_seconds;
+    full_frame_seconds += o.full_frame_seconds;
+    return *this;
+  }
 };
 
 class SpeedReader {
@@ -105,7 +117,6 @@ class SpeedReader {
     std::int64_t last_frame = 0;
   };
   std::vector<LedHistory> led_;
-  std::int64_t last_full_submit_ = -1000000;
   double last_full_time_ = -1e9;
   // Async only: candidates at ocr_hz, and the full frame at full_frame_hz (none when it is 0).
   std::unique_ptr<Worker> candidate_worker_;
