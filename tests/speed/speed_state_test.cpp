@@ -429,6 +429,43 @@ TEST(SignTracker, ATrackRemembersWhereAndWhenItsSignWasLastSeen) {
   EXPECT_FALSE(tracker.last_seen(sign + 100).has_value());
 }
 
+// Live rules: two agreeing readings confirm when one of them is confident, otherwise it takes three. A
+// 30 px digital 30 read "35" at 0.50 and 0.69 had confirmed 35 on a paced drive before its 0.89 "30" came.
+TEST(SignTracker, TwoUnsureReadingsWaitForAThird) {
+  SpeedConfirmConfig rules;
+  rules.min_readings = 3;
+  rules.min_confident_readings = 2;
+  rules.confident_reading = 0.75;
+  const auto see = [&](const std::vector<std::pair<int, float>>& reads, int value_read_last = 35) {
+    SignTracker tracker(rules);
+    std::vector<SignDecision> all;
+    for (int f = 0; f < 40; ++f) {
+      std::optional<SpeedText> r;
+      float conf = 0.0F;
+      for (std::size_t k = 0; k < reads.size(); ++k)
+        if (f == reads[k].first) {
+          const bool last = k + 1 == reads.size();
+          r = text(last && value_read_last == 30 ? "SPEED LIMIT 30" : "SPEED LIMIT 35", SignColour::kWhite,
+                   SignKind::kDigitalSign);
+          conf = reads[k].second;
+        }
+      for (auto& d : tracker.update(f, {obs(300, SignKind::kDigitalSign, r, conf)})) all.push_back(d);
+    }
+    return all;
+  };
+  EXPECT_TRUE(see({{16, 0.50F}, {20, 0.69F}}).empty()) << "two unsure readings";
+  EXPECT_TRUE(see({{16, 0.50F}, {20, 0.69F}, {24, 0.89F}}, 30).empty()) << "and the third disagrees";
+  const auto third = see({{16, 0.50F}, {20, 0.69F}, {24, 0.30F}});
+  ASSERT_EQ(third.size(), 1U) << "three agreeing readings, however unsure";
+  EXPECT_EQ(third[0].frame, 24);
+  const auto sure = see({{16, 0.50F}, {20, 0.80F}});
+  ASSERT_EQ(sure.size(), 1U) << "one of two is confident";
+  EXPECT_EQ(sure[0].value_mph, 35);
+  EXPECT_EQ(sure[0].frame, 20);
+  rules.min_confident_readings = 0;
+  EXPECT_TRUE(see({{16, 0.95F}, {20, 0.99F}}).empty()) << "sync: three readings, however confident";
+}
+
 TEST(SignTracker, ShortSightingYieldsNoLimit) {
   SignTracker tracker(SpeedConfirmConfig{});
   for (int f = 0; f < 10; ++f)

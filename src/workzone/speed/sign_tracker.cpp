@@ -280,6 +280,7 @@ void SignTracker::decide(Track& t, std::int64_t frame, std::vector<SignDecision>
     return t.limit_phrase ? ReadingClass::kRegulatory : ReadingClass::kNone;
   };
   std::map<std::pair<ReadingClass, int>, double> score;
+  std::map<std::pair<ReadingClass, int>, float> top_confidence;
   std::map<std::pair<ReadingClass, int>, std::string> condition;
   double total = 0;
   int counted = 0;
@@ -288,6 +289,7 @@ void SignTracker::decide(Track& t, std::int64_t frame, std::vector<SignDecision>
     if (cls == ReadingClass::kNone || cls == ReadingClass::kZoneCue) continue;
     const double w = board ? static_cast<double>(v.weight) : 1.0;
     score[{cls, v.value}] += w;
+    top_confidence[{cls, v.value}] = std::max(top_confidence[{cls, v.value}], v.weight);
     condition[{cls, v.value}] = v.condition;
     total += w;
     ++counted;
@@ -312,13 +314,14 @@ void SignTracker::decide(Track& t, std::int64_t frame, std::vector<SignDecision>
     reason = "message-board vote weight " + std::to_string(total).substr(0, 4) + " + SPEED LIMIT phase " +
              std::to_string(phrase).substr(0, 4) + ", share " + std::to_string(share).substr(0, 4);
   } else {
-    accept = t.frames >= config_.min_track_frames &&
-             static_cast<int>(std::lround(best->second)) >= config_.min_readings &&
-             share >= config_.min_agreement &&
+    const int agreeing = static_cast<int>(std::lround(best->second));
+    const bool enough = agreeing >= config_.min_readings ||
+                        (config_.min_confident_readings > 0 && agreeing >= config_.min_confident_readings &&
+                         top_confidence[best->first] >= config_.confident_reading);
+    accept = t.frames >= config_.min_track_frames && enough && share >= config_.min_agreement &&
              (config_.max_silent_reads == 0 || t.silent_reads < config_.max_silent_reads);
     reason = std::string(to_string(source_of(t.kind))) + " tracked " + std::to_string(t.frames) +
-             " frames, " + std::to_string(std::lround(best->second)) + "/" + std::to_string(counted) +
-             " readings agree";
+             " frames, " + std::to_string(agreeing) + "/" + std::to_string(counted) + " readings agree";
   }
   if (!accept) return;
   const auto [cls, value] = best->first;

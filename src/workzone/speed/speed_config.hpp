@@ -10,13 +10,18 @@ struct SpeedConfirmConfig {
   int min_track_frames = 15;
   double min_agreement = 0.80;
   int min_readings = 2;  // OCR runs at ~2-5 Hz, so one sign yields a handful of readings
-  // In place of min_readings when OCR runs asynchronously (live sources): the worker reads a sign 2-3 times
-  // per second there, not 10, and a sign is legible for 1-1.5 s, so 3 readings were rarely reached (paced
-  // replays of 12 dev drives at ocr_hz 5: 24 of 51 signs confirmed at 3, 36 at 2, no wrong value). Readings a
-  // third of a second apart also misread less alike than sync's consecutive ones: dev and unseen degraded
-  // sync readings thinned to every third pass confirm 432 tracks at 2 readings, none wrong; unthinned, 2
-  // readings confirm 2 wrong values (misreads of adjacent frames agree), hence sync's 3.
+  // Live sources (OCR runs asynchronously): this many agreeing readings suffice when one of them is at least
+  // confident_reading confident; otherwise min_readings (sync's 3) are needed. The worker reads a sign 2-3
+  // times per second there, not 10, and a sign is legible for 1-1.5 s, so 3 readings were rarely reached
+  // (paced replays of 12 dev drives at ocr_hz 5: 24 of 51 signs confirmed at 3, 36 at 2). But 2 unsure ones
+  // are not enough: a 30 px digital 30 was read "35" at 0.50 and 0.69 and confirmed as 35 before its 0.89
+  // "30" came. Over 24 paced dev drives every wrong two-digit reading was below 0.70; a digital 50 read five
+  // times at 0.09-0.72 (its legend garbled) confirms at its third.
   int min_readings_async = 2;
+  double confident_reading = 0.75;
+  // Set by confirm_rules() from the two above for live sources, not read from YAML: the number of readings
+  // that suffice when one is confident (0 = min_readings always).
+  int min_confident_readings = 0;
   // Message boards: confidence-weighted vote over frames and phases (reference: 1.2 and 0.55).
   double board_min_weight = 1.2;
   double board_min_dominance = 0.55;
@@ -48,6 +53,7 @@ void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, Sp
   v.number("min_agreement", c.min_agreement, 0.5, 1.0);
   v.integer("min_readings", c.min_readings, 1, 100);
   v.integer("min_readings_async", c.min_readings_async, 1, 100);
+  v.number("confident_reading", c.confident_reading, 0.0, 1.0);
   v.number("board_min_weight", c.board_min_weight, 0.0, 100.0);
   v.number("board_min_dominance", c.board_min_dominance, 0.5, 1.0);
   v.number("board_phrase_weight", c.board_phrase_weight, 0.0, 10.0);

@@ -67,7 +67,7 @@ FrameVote frame_vote(const SpeedText& kept, float kept_confidence, const SpeedTe
 
 SpeedConfirmConfig confirm_rules(const SpeedConfirmConfig& config, SpeedReaderMode mode) {
   SpeedConfirmConfig rules = config;
-  if (mode == SpeedReaderMode::kAsync) rules.min_readings = config.min_readings_async;
+  rules.min_confident_readings = mode == SpeedReaderMode::kAsync ? config.min_readings_async : 0;
   return rules;
 }
 
