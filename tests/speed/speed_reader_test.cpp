@@ -130,6 +130,36 @@ TEST(SpeedReader, SyncReadsEveryKthFrameDeterministically) {
   EXPECT_GE(correct, 4) << "the R2-1 is read on most of its 6 passes";
 }
 
+// A candidate marked skip_reading is left out of the pass, and counted as skipped; the others are read.
+TEST(SpeedReader, ACandidateMarkedSkipReadingIsNotRead) {
+  REQUIRE_MODELS();
+  const Clip clip = render_clip("speed-static", 3, "r2_1", 30);
+  const auto& p = clip.perception.back();
+  std::vector<SpeedCandidate> candidates = speed_candidates(p.detections, clip.frames.back());
+  ASSERT_FALSE(candidates.empty());
+  SpeedConfig config;
+  config.full_frame_every = 0;
+  config.min_candidate_px = 16.0;
+  const auto read = [&](const std::vector<SpeedCandidate>& c) {
+    auto reader = make_reader(SpeedReaderMode::kSync, config);
+    EXPECT_TRUE(reader);
+    reader->submit(p.frame, p.time_sec, clip.frames.back(), c);
+    std::vector<int> read_candidates;
+    for (const auto& r : reader->poll()) read_candidates.push_back(r.candidate);
+    return std::make_pair(read_candidates, reader->stats());
+  };
+  const auto [all, all_stats] = read(candidates);
+  ASSERT_FALSE(all.empty());
+  EXPECT_EQ(all_stats.crops_skipped, 0);
+  const int skipped = all.front();
+  candidates[static_cast<std::size_t>(skipped)].skip_reading = true;
+  const auto [rest, rest_stats] = read(candidates);
+  EXPECT_EQ(rest.size(), all.size() - 1);
+  EXPECT_EQ(std::count(rest.begin(), rest.end(), skipped), 0);
+  EXPECT_EQ(rest_stats.crops_skipped, 1);
+  EXPECT_EQ(rest_stats.crops_read + 1, all_stats.crops_read);
+}
+
 // Max-pooling keeps whatever was bright in any of the pooled frames: after a frame in which the sign was
 // washed out (a flash, glare, a misplaced crop), the pool is white and reads nothing, so the newest crop is
 // read on its own (without that retry 1 of these 12 frames gave the value, with it 7).

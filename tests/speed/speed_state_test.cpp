@@ -429,6 +429,48 @@ TEST(SignTracker, ATrackRemembersWhereAndWhenItsSignWasLastSeen) {
   EXPECT_FALSE(tracker.last_seen(sign + 100).has_value());
 }
 
+// Live sources read a few crops a second: a track whose crops read nothing gives its turn to the others
+// until its sign has grown enough to look different, and so does a sign whose value is confirmed.
+TEST(SignTracker, ATrackThatReadNothingIsReadAgainOnceItsSignHasGrown) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  std::vector<int> ids;
+  const auto at = [](float height, std::optional<SpeedText> r = std::nullopt) {
+    return SignObservation{cv::Rect2f(300, 100, 0.8F * height, height), SignKind::kR2_1, std::move(r), 0.5F};
+  };
+  const SpeedText nothing = text("", SignColour::kWhite, SignKind::kR2_1);
+  const SpeedText garbage = text("\u4e2d", SignColour::kWhite, SignKind::kR2_1);  // a stray CJK glyph
+  tracker.update(0, {at(40)}, &ids);
+  const int sign = ids.at(0);
+  EXPECT_TRUE(tracker.worth_reading(sign, 40, 2, 1.25)) << "never read";
+  tracker.update(1, {at(40, nothing)}, &ids);
+  EXPECT_TRUE(tracker.worth_reading(sign, 40, 2, 1.25)) << "one empty reading is not yet a pattern";
+  tracker.update(2, {at(40, garbage)}, &ids);
+  ASSERT_EQ(ids.at(0), sign);
+  EXPECT_FALSE(tracker.worth_reading(sign, 40, 2, 1.25));
+  EXPECT_FALSE(tracker.worth_reading(sign, 49, 2, 1.25));
+  EXPECT_TRUE(tracker.worth_reading(sign, 50, 2, 1.25)) << "grown by a quarter since the last reading";
+  EXPECT_TRUE(tracker.worth_reading(sign, 40, 3, 1.25)) << "a third empty reading asked for";
+  tracker.update(3, {at(50, text("ROAD WORK AHEAD", SignColour::kOrange, SignKind::kR2_1))}, &ids);
+  EXPECT_TRUE(tracker.worth_reading(sign, 50, 2, 1.25)) << "text found: read on";
+  tracker.update(4, {at(50, nothing)}, &ids);
+  tracker.update(5, {at(50, nothing)}, &ids);
+  EXPECT_FALSE(tracker.worth_reading(sign, 50, 2, 1.25));
+  EXPECT_TRUE(tracker.worth_reading(sign + 100, 50, 2, 1.25)) << "no such track: read it";
+
+  SignTracker confirming(SpeedConfirmConfig{});
+  std::vector<SignDecision> decisions;
+  int limit = -1;
+  for (int f = 0; f < 20 && decisions.empty(); ++f) {
+    decisions =
+        confirming.update(f, {at(60, text("SPEED LIMIT 45", SignColour::kWhite, SignKind::kR2_1))}, &ids);
+    limit = ids.at(0);
+    EXPECT_TRUE(decisions.empty() == confirming.worth_reading(limit, 60, 2, 1.25)) << "frame " << f;
+  }
+  ASSERT_EQ(decisions.size(), 1U);
+  EXPECT_FALSE(confirming.worth_reading(limit, 60, 2, 1.25)) << "confirmed: read again only once grown";
+  EXPECT_TRUE(confirming.worth_reading(limit, 75, 2, 1.25));
+}
+
 // Live rules: two agreeing readings confirm when one of them is confident, otherwise it takes three. A
 // 30 px digital 30 read "35" at 0.50 and 0.69 had confirmed 35 on a paced drive before its 0.89 "30" came.
 TEST(SignTracker, TwoUnsureReadingsWaitForAThird) {

@@ -68,6 +68,7 @@ nlohmann::json summary_json(const RunSummary& s, const std::optional<std::string
                 {"ocr_passes", s.speed_ocr.passes},
                 {"ocr_full_frame_passes", s.speed_ocr.full_passes},
                 {"ocr_crops_read", s.speed_ocr.crops_read},
+                {"ocr_crops_skipped", s.speed_ocr.crops_skipped},
                 {"ocr_jobs_replaced", s.speed_ocr.jobs_replaced},
                 {"ocr_errors", s.speed_ocr.errors},
                 {"ocr_seconds", s.speed_ocr.ocr_seconds},

@@ -144,6 +144,10 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     const SpeedText& r = *obs.reading;
     t.limit_phrase |= r.limit_phrase;
     t.silent_reads = r.value_mph || r.limit_phrase ? 0 : t.silent_reads + 1;
+    const bool found_text = r.value_mph || r.limit_phrase || r.advisory_phrase || r.cue != ZoneCue::kNone ||
+                            r.cls != ReadingClass::kNone;
+    t.empty_reads = found_text ? 0 : t.empty_reads + 1;
+    t.read_height = obs.box.height;
     if (r.limit_phrase) t.phrase_weight += obs.confidence;
     t.advisory_phrase |= r.advisory_phrase;
     if (r.value_mph)
@@ -222,6 +226,16 @@ std::optional<SignTracker::SeenBox> SignTracker::last_seen(int track_id) const {
   for (const auto& t : tracks_)
     if (t.id == track_id) return SeenBox{t.motion.box, t.motion.frame};
   return std::nullopt;
+}
+
+bool SignTracker::worth_reading(int track_id, float box_height, int empty_reads, double growth) const {
+  for (const auto& t : tracks_) {
+    if (t.id != track_id) continue;
+    const bool grown = box_height >= growth * t.read_height;
+    if (empty_reads > 0 && t.empty_reads >= empty_reads && !grown) return false;
+    return t.decided.empty() || grown;
+  }
+  return true;
 }
 
 std::map<int, int> SignTracker::value_counts(const std::vector<Vote>& votes) {

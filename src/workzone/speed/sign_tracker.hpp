@@ -59,6 +59,11 @@ class SignTracker {
   /// Where and when a track's sign was last seen (not by a late reading or a coasted box); nullopt for no
   /// such track.
   std::optional<SeenBox> last_seen(int track_id) const;
+  /// Whether reading a track's sign again, now that its box is `box_height` px tall, can tell anything new:
+  /// not when its last `empty_reads` readings or more found no text and the sign has not grown by `growth`
+  /// since the last of them (its pixels are what they were), nor when its value is confirmed and it has not
+  /// grown so since that reading. Unknown tracks are worth reading.
+  bool worth_reading(int track_id, float box_height, int empty_reads, double growth) const;
   void clear() { tracks_.clear(); }
 
  private:
@@ -94,6 +99,8 @@ class SignTracker {
     int board_frames = 0;
     bool advisory_phrase = false;
     int silent_reads = 0;                 // readings since the last one with a value or SPEED LIMIT
+    int empty_reads = 0;                  // readings since the last one that found any text at all
+    float read_height = 0.0F;             // box height of the latest reading
     std::map<ReadingClass, int> decided;  // value already emitted per class
   };
   void decide(Track& t, std::int64_t frame, std::vector<SignDecision>& out) const;

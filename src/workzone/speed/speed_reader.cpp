@@ -81,6 +81,7 @@ struct SpeedReader::Job {
     std::vector<cv::Mat> crops;  // owned copies; several consecutive frames for LED signs
   };
   std::vector<Item> items;
+  int skipped = 0;     // candidates not read (SpeedCandidate::skip_reading)
   cv::Mat full_frame;  // owned copy, only when a full-frame pass is due
   std::int64_t full_frame_index = 0;
   double full_frame_time = 0.0;
@@ -239,8 +240,13 @@ void SpeedReader::submit(std::int64_t frame, double time_sec, const cv::Mat& nat
   job.time_sec = time_sec;
   if (candidates_due) {
     std::vector<std::size_t> order;
-    for (std::size_t i = 0; i < candidates.size(); ++i)
-      if (candidates[i].box.height >= config_.min_candidate_px) order.push_back(i);
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      if (candidates[i].box.height < config_.min_candidate_px) continue;
+      if (candidates[i].skip_reading)
+        ++job.skipped;
+      else
+        order.push_back(i);
+    }
     // Largest first: near signs are the legible ones, and the cap drops the far, unreadable ones.
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
       return candidates[a].box.area() > candidates[b].box.area();
@@ -324,6 +330,7 @@ void SpeedReader::run_job(Job& job, SignReader& reader, std::vector<SpeedReading
                           SpeedReaderStats& stats) {
   const auto t0 = std::chrono::steady_clock::now();
   if (!job.items.empty()) ++stats.passes;
+  stats.crops_skipped += job.skipped;
   for (auto& item : job.items) {
     cv::Mat image = item.crops.back();
     const bool pooled = item.crops.size() > 1;

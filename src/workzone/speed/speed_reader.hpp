@@ -22,6 +22,9 @@ struct SpeedCandidate {
   cv::Rect2f box;
   SignKind kind = SignKind::kStaticSign;
   bool coasted = false;  // the detector's box of a frame or two before (Detection::coasted)
+  // Its track's sign would read as it did last time (SignTracker::worth_reading): not read in this pass,
+  // so the pass's time goes to the crops that can still tell something.
+  bool skip_reading = false;
 };
 
 /// Maps detector classes to the kind of sign the crop shows; nullopt for classes that carry no text.
@@ -54,6 +57,7 @@ struct SpeedReaderStats {
   std::int64_t passes = 0;          // candidate passes run
   std::int64_t full_passes = 0;     // full-frame passes run
   std::int64_t crops_read = 0;      // candidate crops OCR'd
+  std::int64_t crops_skipped = 0;   // candidates left out of the passes run (SpeedCandidate::skip_reading)
   std::int64_t jobs_replaced = 0;   // async: pending jobs overwritten by a fresher frame before the worker
   std::int64_t errors = 0;          // OCR errors (the pass is skipped; the run goes on)
   double ocr_seconds = 0.0;         // time inside OCR
@@ -64,6 +68,7 @@ struct SpeedReaderStats {
     passes += o.passes;
     full_passes += o.full_passes;
     crops_read += o.crops_read;
+    crops_skipped += o.crops_skipped;
     jobs_replaced += o.jobs_replaced;
     errors += o.errors;
     ocr_seconds += o.ocr_seconds;

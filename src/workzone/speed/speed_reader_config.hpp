@@ -38,6 +38,15 @@ struct SpeedConfig {
   // on generated drives at 16 px: one wrong limit in 8 signs).
   double min_candidate_px = 22.0;
   int max_candidates = 6;  // per pass, largest first: bounds the cost of a pass on busy frames
+  // Live sources: a candidate whose track read no text at all on its last live_skip_after_empty_reads
+  // readings is not read again until its box has grown by live_reread_growth since (its pixels are what they
+  // were), nor is a sign whose value is confirmed. On paced dev drives (static, digital, boards, degraded,
+  // seeds 11-13) 93% of the candidate crops were of boxes on no legible speed sign, most reading nothing;
+  // this leaves out 15-28% of the crops (ocr_crops_skipped in summary.json) and confirmed 37 of 51 signs
+  // against 36. Most false boxes are tracked for only 1-2 readings, so it cannot leave out more. Replays
+  // read every candidate every sync_every-th frame as before (0 = the same live).
+  int live_skip_after_empty_reads = 2;
+  double live_reread_growth = 1.25;
   // LED boards and digital signs: this many consecutive crops are aligned and max-pooled before OCR
   // (max measured best on banded sequences: 7/20 exact vs 0/20 for the median). 1 = no reconstruction.
   // On generated drives (dev seeds 11-15) 2 frames read 10/20 digital signs, 1 frame 9/20 and 4 frames 7/20:
@@ -68,6 +77,8 @@ void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, Sp
   v.integer("full_frame_every", c.full_frame_every, 0, 100000);
   v.number("min_candidate_px", c.min_candidate_px, 0.0, 1000.0);
   v.integer("max_candidates", c.max_candidates, 1, 64);
+  v.integer("live_skip_after_empty_reads", c.live_skip_after_empty_reads, 0, 100);
+  v.number("live_reread_growth", c.live_reread_growth, 1.0, 10.0);
   v.integer("led_frames", c.led_frames, 1, 16);
   v.flag("led_panels", c.led_panels);
   v.flag("white_signs", c.white_signs);

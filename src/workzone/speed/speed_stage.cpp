@@ -114,11 +114,28 @@ SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image,
   for (const TextRegion* r : regions_.live(p.frame)) {
     if (!covered_by(r->box)) candidates.push_back({r->box, r->kind});
   }
-  reader_->submit(p.frame, p.time_sec, image, candidates);
   frame_ = p.frame;
   time_sec_ = p.time_sec;
   candidates_ = candidates;
-  return consume(candidates, reader_->poll(), zone, image);
+  if (reader_->mode() == SpeedReaderMode::kSync || config_.live_skip_after_empty_reads == 0) {
+    reader_->submit(p.frame, p.time_sec, image, candidates);
+    return consume(candidates, reader_->poll(), zone, image);
+  }
+  // Live: the readings that arrived first, so the candidates' tracks, and what they read, are known when the
+  // next pass is chosen (a live reading is of an earlier frame anyway).
+  SpeedStepOutput out = consume(candidates, reader_->poll(), zone, image);
+  skip_unchanged(candidates, candidate_tracks_[p.frame]);
+  reader_->submit(p.frame, p.time_sec, image, candidates);
+  return out;
+}
+
+void SpeedStage::skip_unchanged(std::vector<SpeedCandidate>& candidates,
+                                const std::vector<TrackedCandidate>& tracked) const {
+  for (std::size_t i = 0; i < candidates.size() && i < tracked.size(); ++i)
+    candidates[i].skip_reading =
+        tracked[i].track >= 0 &&
+        !tracker_.worth_reading(tracked[i].track, candidates[i].box.height,
+                                config_.live_skip_after_empty_reads, config_.live_reread_growth);
 }
 
 SpeedStepOutput SpeedStage::finish(ZoneState zone) {

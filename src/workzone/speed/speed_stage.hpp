@@ -84,6 +84,9 @@ class SpeedStage {
     int track = -1;
   };
   std::map<std::int64_t, std::vector<TrackedCandidate>> candidate_tracks_;
+  // Live: marks the candidates whose track would read as it did (SignTracker::worth_reading).
+  void skip_unchanged(std::vector<SpeedCandidate>& candidates,
+                      const std::vector<TrackedCandidate>& tracked) const;
   int limits_confirmed_ = 0;
   std::int64_t readings_ = 0;
 };
