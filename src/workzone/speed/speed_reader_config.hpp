@@ -12,11 +12,11 @@ struct SpeedConfig {
   // Off skips loading the OCR models entirely (timeline speed columns stay empty).
   bool enabled = true;
   // Live sources: the candidate worker starts a pass at most this often, each on the freshest frame's
-  // candidates (largest first, up to max_candidates). A pass takes ~100 ms alone on this 2-core machine and
-  // ~300 ms beside the frame loop and the full-frame worker. Paced replays of dev drives (static, digital,
-  // boards, degraded seeds 11-13, 51 signs, full_frame_hz 1) confirmed at 5 Hz 36 signs and at 10 Hz 33
-  // (6.3 passes/s reached: the two cores are the limit), no wrong value; 3 Hz with both passes on one
-  // worker had confirmed 11.
+  // candidates (largest first, up to max_candidates). Paced replays of dev drives (static, digital, boards,
+  // degraded seeds 11-13, 51 signs, full_frame_hz 1) confirmed at 5 Hz 36 signs and at 10 Hz 33, no wrong
+  // value; 3 Hz with both passes on one worker had confirmed 11. How long a pass takes beside the frame loop
+  // and the full-frame worker depends on the machine: ~300 ms on stop 21's 2-core machine (10 Hz reached 6.3
+  // passes/s), 46 ms on stop 22's (4.0-4.5 passes/s at 5 Hz: there the cap is the limit, not the CPU).
   double ocr_hz = 5.0;
   // The full-frame text-detection pass, for signs no detector proposed (what it finds becomes a tracked
   // region, read with the candidates from then on). ~170 ms alone at det_max_side 960. A sign is legible
@@ -41,10 +41,11 @@ struct SpeedConfig {
   // Live sources: a candidate whose track read no text at all on its last live_skip_after_empty_reads
   // readings is not read again until its box has grown by live_reread_growth since (its pixels are what they
   // were), nor is a sign whose value is confirmed. On paced dev drives (static, digital, boards, degraded,
-  // seeds 11-13) 93% of the candidate crops were of boxes on no legible speed sign, most reading nothing;
-  // this leaves out 15-28% of the crops (ocr_crops_skipped in summary.json) and confirmed 37 of 51 signs
-  // against 36. Most false boxes are tracked for only 1-2 readings, so it cannot leave out more. Replays
-  // read every candidate every sync_every-th frame as before (0 = the same live).
+  // seeds 11-13) 93% of the candidate crops were of boxes on no legible speed sign, most reading nothing.
+  // This leaves out 18% of the crops on paced unseen drives (ocr_crops_skipped in summary.json): most false
+  // boxes are tracked for only 1-2 readings. A box taller than its sign can delay the sign's next reading
+  // (dev digital seed 12: a 39 px box on a 22 px sign). Replays read every candidate every sync_every-th
+  // frame as before (0 = the same live).
   int live_skip_after_empty_reads = 2;
   double live_reread_growth = 1.25;
   // LED boards and digital signs: this many consecutive crops are aligned and max-pooled before OCR
