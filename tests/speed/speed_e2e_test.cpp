@@ -84,6 +84,16 @@ TEST(SpeedEndToEnd, DigitalSignLegendAndPanelAreReadAsLines) {
     if (r["kind"] == "digital_sign" && r["class"] == "regulatory") {
       ++limit_lines;
       EXPECT_TRUE(r["track_id"].is_number());
+      // Each line with one confidence per character, so the value's digits can be told from the rest.
+      ASSERT_FALSE(r["lines"].empty()) << r["text"];
+      for (const auto& line : r["lines"]) {
+        const auto text = line["text"].get<std::string>();
+        const auto code_points = std::count_if(text.begin(), text.end(), [](char c) {
+          return (static_cast<unsigned char>(c) & 0xC0U) != 0x80U;
+        });
+        EXPECT_EQ(line["char_confidences"].size(), static_cast<std::size_t>(code_points)) << text;
+        for (const auto& c : line["char_confidences"]) EXPECT_TRUE(c >= 0.0 && c <= 1.0) << c;
+      }
     }
   }
   EXPECT_GE(limit_lines, 3);

@@ -17,6 +17,18 @@ nlohmann::json box_json(const cv::Rect2f& b) {
   return {std::lround(b.x), std::lround(b.y), std::lround(b.width), std::lround(b.height)};
 }
 
+// Each line with the confidence of each of its characters: the reading's mean hides which characters were
+// unsure, and the value's digits are what matter.
+nlohmann::json lines_json(const std::vector<TextLine>& lines) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& line : lines) {
+    nlohmann::json chars = nlohmann::json::array();
+    for (const float c : line.text.char_confidences) chars.push_back(std::round(double{c} * 100.0) / 100.0);
+    out.push_back({{"text", line.text.text}, {"char_confidences", std::move(chars)}});
+  }
+  return out;
+}
+
 FrameVote pick_reading(const SpeedText& kept, float kept_confidence, const SpeedText& other,
                        float other_confidence) {
   const bool kept_value = kept.value_mph.has_value(), other_value = other.value_mph.has_value();
@@ -190,7 +202,8 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
                             {"text", r.reading.text},
                             {"class", to_string(parsed.cls)},
                             {"value_mph", opt_json(parsed.value_mph)},
-                            {"confidence", std::round(r.reading.confidence * 1000.0F) / 1000.0F},
+                            {"confidence", std::round(double{r.reading.confidence} * 1000.0) / 1000.0},
+                            {"lines", lines_json(r.reading.lines)},
                             {"colour", to_string(r.reading.colour)},
                             {"box", box_json(r.box)}});
     if (!r.full_frame && r.frame == p.frame && r.candidate >= 0 &&
