@@ -12,12 +12,13 @@ struct SpeedConfig {
   // Off skips loading the OCR models entirely (timeline speed columns stay empty).
   bool enabled = true;
   // Live sources: the candidate worker starts a pass at most this often, each on the freshest frame's
-  // candidates (largest first, up to max_candidates). Paced replays of dev drives (static, digital, boards,
-  // degraded seeds 11-13, 51 signs, full_frame_hz 1) confirmed at 5 Hz 36 signs and at 10 Hz 33, no wrong
-  // value; 3 Hz with both passes on one worker had confirmed 11. How long a pass takes beside the frame loop
-  // and the full-frame worker depends on the machine: ~300 ms on stop 21's 2-core machine (10 Hz reached 6.3
-  // passes/s), 46 ms on stop 22's (4.0-4.5 passes/s at 5 Hz: there the cap is the limit, not the CPU).
-  double ocr_hz = 5.0;
+  // candidates (largest first, up to max_candidates). A pass takes 46 ms beside the frame loop and the
+  // full-frame worker on stop 22's 2-core machine, where 5 Hz left the CPU idle half the time: paced unseen
+  // drives (seeds 741-745 and 791-800, 130 signs) confirmed 86 signs at 5 Hz and 97 at 10 Hz (6.8-7.2
+  // passes/s), dev drives 33 and 37, no wrong value, 30 fps held. On stop 21's slower machine (~300 ms a
+  // pass) both rates ran the worker flat out (4.3 and 6.3 passes/s; dev 36 and 33 signs, within run-to-run
+  // noise): a cap the machine cannot reach costs nothing, as the frame loop never waits for the worker.
+  double ocr_hz = 10.0;
   // The full-frame text-detection pass, for signs no detector proposed (what it finds becomes a tracked
   // region, read with the candidates from then on). ~170 ms alone at det_max_side 960. A sign is legible
   // for 1-2 s at 65 mph and a region needs 15 frames of track to confirm, so a pass must find a sign early:
