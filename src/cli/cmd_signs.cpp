@@ -51,7 +51,10 @@ nlohmann::json reading_json(const SignReading& r) {
   j["normalized"] = r.parsed.normalized;
   j["class"] = to_string(r.parsed.cls);
   j["value_mph"] = r.parsed.value_mph ? nlohmann::json(*r.parsed.value_mph) : nlohmann::json(nullptr);
-  j["confidence"] = std::round(r.confidence * 1000.0F) / 1000.0F;
+  j["confidence"] = std::round(double{r.confidence} * 1000.0) / 1000.0;
+  // The value's weakest character: a reading's mean can be high while one digit was a guess.
+  if (r.parsed.value_mph)
+    j["value_confidence"] = std::round(double{r.parsed.value_confidence} * 1000.0) / 1000.0;
   j["box"] = {std::lround(r.box.x), std::lround(r.box.y), std::lround(r.box.width),
               std::lround(r.box.height)};
   j["colour"] = to_string(r.colour);

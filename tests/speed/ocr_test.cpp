@@ -1,4 +1,5 @@
 #include <filesystem>
+#include <numeric>
 #include <regex>
 
 #include <gtest/gtest.h>
@@ -42,6 +43,38 @@ cv::Mat r2_1(const std::string& value, int width = 240) {
   cv::putText(img, value, cv::Point(cvRound(40 * s), cvRound(250 * s)), cv::FONT_HERSHEY_SIMPLEX, 3.6 * s,
               cv::Scalar(0, 0, 0), std::max(1, cvRound(10 * s)), cv::LINE_AA);
   return img;
+}
+
+TextLine line(std::string text, std::vector<float> char_confidences) {
+  TextLine l;
+  l.text.text = std::move(text);
+  l.text.confidence = char_confidences.empty()
+                          ? 0.0F
+                          : std::accumulate(char_confidences.begin(), char_confidences.end(), 0.0F) /
+                                static_cast<float>(char_confidences.size());
+  l.text.char_confidences = std::move(char_confidences);
+  return l;
+}
+
+// A paced unseen digital 60 read "SPEED LIMIT S0" at a mean of 0.88 with its S at 0.23: the value's
+// confidence is that of its weakest character, found through the lines it was joined from.
+TEST(SignReading, ValueConfidenceIsThatOfTheValuesWeakestCharacter) {
+  const TextContext digital{SignColour::kDark, SignKind::kDigitalSign, false};
+  const SignReading s0 =
+      make_reading({line("SPEED LIMIT", std::vector<float>(11, 0.98F)), line("S0", {0.23F, 0.95F})}, digital);
+  EXPECT_EQ(s0.text, "SPEED LIMIT S0");
+  ASSERT_EQ(s0.parsed.value_mph, 50);
+  EXPECT_FLOAT_EQ(s0.parsed.value_confidence, 0.23F);
+  EXPECT_GT(s0.confidence, 0.85F);
+
+  const TextContext r2_1{SignColour::kWhite, SignKind::kR2_1, false};
+  const SignReading glyph = make_reading({line("\u5143 45", {0.31F, 1.0F, 0.90F, 0.81F})}, r2_1);
+  ASSERT_EQ(glyph.parsed.value_mph, 45) << glyph.parsed.reason;
+  EXPECT_FLOAT_EQ(glyph.parsed.value_confidence, 0.81F) << "characters counted past a multi-byte glyph";
+
+  const SignReading none = make_reading({line("ROAD WORK", std::vector<float>(9, 0.9F))}, r2_1);
+  EXPECT_FALSE(none.parsed.value_mph);
+  EXPECT_FLOAT_EQ(none.parsed.value_confidence, 0.0F);
 }
 
 TEST(Ocr, MissingModelIsAClearError) {

@@ -94,6 +94,13 @@ TEST(SpeedEndToEnd, DigitalSignLegendAndPanelAreReadAsLines) {
         EXPECT_EQ(line["char_confidences"].size(), static_cast<std::size_t>(code_points)) << text;
         for (const auto& c : line["char_confidences"]) EXPECT_TRUE(c >= 0.0 && c <= 1.0) << c;
       }
+      // The value's confidence is one of its characters', so no higher than the line's best character.
+      double best_char = 0.0;
+      for (const auto& line : r["lines"])
+        for (const auto& c : line["char_confidences"]) best_char = std::max(best_char, c.get<double>());
+      ASSERT_TRUE(r["value_confidence"].is_number()) << r["text"];
+      EXPECT_GT(r["value_confidence"].get<double>(), 0.0) << r["text"];
+      EXPECT_LE(r["value_confidence"].get<double>(), best_char + 0.005) << r["text"];
     }
   }
   EXPECT_GE(limit_lines, 3);

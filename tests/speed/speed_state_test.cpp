@@ -471,41 +471,52 @@ TEST(SignTracker, ATrackThatReadNothingIsReadAgainOnceItsSignHasGrown) {
   EXPECT_TRUE(confirming.worth_reading(limit, 75, 2, 1.25));
 }
 
-// Live rules: two agreeing readings confirm when one of them is confident, otherwise it takes three. A
-// 30 px digital 30 read "35" at 0.50 and 0.69 had confirmed 35 on a paced drive before its 0.89 "30" came.
+// Live rules: two agreeing readings confirm when the value of one of them was read confidently, otherwise it
+// takes three. A 30 px digital 30 read "35" at 0.50 and 0.69 had confirmed 35 on a paced drive before its
+// 0.89 "30" came. The value's own characters decide, not the reading's mean: a paced unseen digital 60 read
+// "SPEED LIMIT S0" at 0.88, the S at 0.23.
 TEST(SignTracker, TwoUnsureReadingsWaitForAThird) {
   SpeedConfirmConfig rules;
   rules.min_readings = 3;
   rules.min_confident_readings = 2;
   rules.confident_reading = 0.75;
-  const auto see = [&](const std::vector<std::pair<int, float>>& reads, int value_read_last = 35) {
+  struct Read {
+    int frame;
+    float line_confidence;
+    float value_confidence;
+  };
+  const auto see = [&](const std::vector<Read>& reads, int value_read_last = 35) {
     SignTracker tracker(rules);
     std::vector<SignDecision> all;
     for (int f = 0; f < 40; ++f) {
       std::optional<SpeedText> r;
       float conf = 0.0F;
       for (std::size_t k = 0; k < reads.size(); ++k)
-        if (f == reads[k].first) {
+        if (f == reads[k].frame) {
           const bool last = k + 1 == reads.size();
           r = text(last && value_read_last == 30 ? "SPEED LIMIT 30" : "SPEED LIMIT 35", SignColour::kWhite,
                    SignKind::kDigitalSign);
-          conf = reads[k].second;
+          r->value_confidence = reads[k].value_confidence;
+          conf = reads[k].line_confidence;
         }
       for (auto& d : tracker.update(f, {obs(300, SignKind::kDigitalSign, r, conf)})) all.push_back(d);
     }
     return all;
   };
-  EXPECT_TRUE(see({{16, 0.50F}, {20, 0.69F}}).empty()) << "two unsure readings";
-  EXPECT_TRUE(see({{16, 0.50F}, {20, 0.69F}, {24, 0.89F}}, 30).empty()) << "and the third disagrees";
-  const auto third = see({{16, 0.50F}, {20, 0.69F}, {24, 0.30F}});
+  EXPECT_TRUE(see({{16, 0.50F, 0.50F}, {20, 0.69F, 0.69F}}).empty()) << "two unsure readings";
+  EXPECT_TRUE(see({{16, 0.50F, 0.50F}, {20, 0.69F, 0.69F}, {24, 0.89F, 0.89F}}, 30).empty())
+      << "and the third disagrees";
+  const auto third = see({{16, 0.50F, 0.50F}, {20, 0.69F, 0.69F}, {24, 0.30F, 0.30F}});
   ASSERT_EQ(third.size(), 1U) << "three agreeing readings, however unsure";
   EXPECT_EQ(third[0].frame, 24);
-  const auto sure = see({{16, 0.50F}, {20, 0.80F}});
-  ASSERT_EQ(sure.size(), 1U) << "one of two is confident";
+  const auto sure = see({{16, 0.50F, 0.50F}, {20, 0.70F, 0.80F}});
+  ASSERT_EQ(sure.size(), 1U) << "the value of one of two is confident, though its line is not";
   EXPECT_EQ(sure[0].value_mph, 35);
   EXPECT_EQ(sure[0].frame, 20);
+  EXPECT_TRUE(see({{16, 0.88F, 0.23F}, {20, 0.90F, 0.60F}}).empty()) << "confident lines, unsure values";
   rules.min_confident_readings = 0;
-  EXPECT_TRUE(see({{16, 0.95F}, {20, 0.99F}}).empty()) << "sync: three readings, however confident";
+  EXPECT_TRUE(see({{16, 0.95F, 0.95F}, {20, 0.99F, 0.99F}}).empty())
+      << "sync: three readings, however confident";
 }
 
 TEST(SignTracker, ShortSightingYieldsNoLimit) {

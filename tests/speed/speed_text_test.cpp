@@ -170,6 +170,21 @@ TEST(SpeedText, NormalizedText) {
   EXPECT_EQ(parse_speed_text("WORKZONESPEEDLIMIT55", {}).normalized, "WORK ZONE SPEED LIMIT 55");
 }
 
+// Where in the text the value was read, so its characters' confidences can be told from the rest.
+TEST(SpeedText, ValueBytesNameTheCharactersOfTheValue) {
+  const auto span = [](std::string_view text, const TextContext& context = {}) {
+    const SpeedText r = parse_speed_text(text, context);
+    return r.value_mph ? std::string(text.substr(r.value_begin, r.value_end - r.value_begin)) : "-";
+  };
+  EXPECT_EQ(span("SPEED LIMIT S0"), "S0");
+  EXPECT_EQ(span("SPEED LIMIT 45I"), "45") << "a border stroke trimmed off is not the value";
+  EXPECT_EQ(span("I45 MPH"), "45");
+  EXPECT_EQ(span("\u5143 45", {SignColour::kWhite, SignKind::kR2_1, false}), "45") << "after a 3-byte glyph";
+  EXPECT_EQ(span("SPEED LIMIT 5.5"), "5.5") << "a dot inside a value is texture";
+  EXPECT_EQ(span("WORKZONESPEEDLIMIT55"), "55");
+  EXPECT_EQ(span("ROAD WORK AHEAD"), "-");
+}
+
 TEST(SpeedText, PlausibleLimits) {
   int count = 0;
   for (int v = -10; v <= 200; ++v) count += plausible_limit(v) ? 1 : 0;

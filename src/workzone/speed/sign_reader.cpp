@@ -8,15 +8,28 @@
 #include "workzone/speed/grey_histogram.hpp"
 
 namespace workzone {
-namespace {
 
 SignReading make_reading(std::vector<TextLine> lines, const TextContext& context) {
   SignReading r;
   float weight = 0;
   float sum = 0;
+  // Each byte of the joined text with the confidence of the character it belongs to.
+  std::vector<float> byte_confidence;
   for (const auto& l : lines) {
-    if (!r.text.empty()) r.text += ' ';
-    r.text += l.text.text;
+    if (!r.text.empty()) {
+      r.text += ' ';
+      byte_confidence.push_back(1.0F);
+    }
+    const std::string& t = l.text.text;
+    std::size_t character = 0;
+    for (std::size_t at = 0; at < t.size(); ++at) {
+      const bool continuation = (static_cast<unsigned char>(t[at]) & 0xC0U) == 0x80U;
+      if (!continuation && at > 0) ++character;
+      byte_confidence.push_back(character < l.text.char_confidences.size()
+                                    ? l.text.char_confidences[character]
+                                    : l.text.confidence);
+    }
+    r.text += t;
     const auto n = static_cast<float>(std::max<std::size_t>(1, l.text.char_confidences.size()));
     sum += l.text.confidence * n;
     weight += n;
@@ -25,9 +38,16 @@ SignReading make_reading(std::vector<TextLine> lines, const TextContext& context
   r.confidence = weight > 0 ? sum / weight : 0.0F;
   r.lines = std::move(lines);
   r.parsed = parse_speed_text(r.text, context);
+  if (r.parsed.value_mph && r.parsed.value_end <= byte_confidence.size()) {
+    r.parsed.value_confidence = 1.0F;
+    for (std::size_t at = r.parsed.value_begin; at < r.parsed.value_end; ++at)
+      r.parsed.value_confidence = std::min(r.parsed.value_confidence, byte_confidence[at]);
+  }
   r.colour = context.colour;
   return r;
 }
+
+namespace {
 
 bool has_value(const SignReading& r) { return r.parsed.value_mph.has_value(); }
 

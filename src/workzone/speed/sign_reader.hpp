@@ -22,6 +22,10 @@ struct SignReading {
   SignColour colour = SignColour::kUnknown;
 };
 
+/// One sign's lines as a reading: their text joined with spaces in the given order, parsed in `context`, with
+/// the value's own confidence (SpeedText::value_confidence) taken from its characters.
+SignReading make_reading(std::vector<TextLine> lines, const TextContext& context);
+
 /// Dominant background colour of a sign region, ignoring dark (text) pixels: white regulatory, yellow or
 /// orange warning, or dark (LED boards).
 SignColour estimate_sign_colour(const cv::Mat& bgr_region);

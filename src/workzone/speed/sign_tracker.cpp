@@ -151,7 +151,8 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     if (r.limit_phrase) t.phrase_weight += obs.confidence;
     t.advisory_phrase |= r.advisory_phrase;
     if (r.value_mph)
-      t.votes.push_back({*r.value_mph, r.cls, r.condition, std::max(0.05F, obs.confidence), r.limit_phrase});
+      t.votes.push_back({*r.value_mph, r.cls, r.condition, std::max(0.05F, obs.confidence),
+                         r.value_confidence, r.limit_phrase});
   };
   for (std::size_t o = 0; o < observations.size(); ++o) {
     const auto& obs = observations[o];
@@ -294,7 +295,7 @@ void SignTracker::decide(Track& t, std::int64_t frame, std::vector<SignDecision>
     return t.limit_phrase ? ReadingClass::kRegulatory : ReadingClass::kNone;
   };
   std::map<std::pair<ReadingClass, int>, double> score;
-  std::map<std::pair<ReadingClass, int>, float> top_confidence;
+  std::map<std::pair<ReadingClass, int>, float> top_value_confidence;
   std::map<std::pair<ReadingClass, int>, std::string> condition;
   double total = 0;
   int counted = 0;
@@ -303,7 +304,7 @@ void SignTracker::decide(Track& t, std::int64_t frame, std::vector<SignDecision>
     if (cls == ReadingClass::kNone || cls == ReadingClass::kZoneCue) continue;
     const double w = board ? static_cast<double>(v.weight) : 1.0;
     score[{cls, v.value}] += w;
-    top_confidence[{cls, v.value}] = std::max(top_confidence[{cls, v.value}], v.weight);
+    top_value_confidence[{cls, v.value}] = std::max(top_value_confidence[{cls, v.value}], v.value_confidence);
     condition[{cls, v.value}] = v.condition;
     total += w;
     ++counted;
@@ -331,7 +332,7 @@ void SignTracker::decide(Track& t, std::int64_t frame, std::vector<SignDecision>
     const int agreeing = static_cast<int>(std::lround(best->second));
     const bool enough = agreeing >= config_.min_readings ||
                         (config_.min_confident_readings > 0 && agreeing >= config_.min_confident_readings &&
-                         top_confidence[best->first] >= config_.confident_reading);
+                         top_value_confidence[best->first] >= config_.confident_reading);
     accept = t.frames >= config_.min_track_frames && enough && share >= config_.min_agreement &&
              (config_.max_silent_reads == 0 || t.silent_reads < config_.max_silent_reads);
     reason = std::string(to_string(source_of(t.kind))) + " tracked " + std::to_string(t.frames) +

@@ -10,13 +10,15 @@ struct SpeedConfirmConfig {
   int min_track_frames = 15;
   double min_agreement = 0.80;
   int min_readings = 2;  // OCR runs at ~2-5 Hz, so one sign yields a handful of readings
-  // Live sources (OCR runs asynchronously): this many agreeing readings suffice when one of them is at least
-  // confident_reading confident; otherwise min_readings (sync's 3) are needed. The worker reads a sign 2-3
-  // times per second there, not 10, and a sign is legible for 1-1.5 s, so 3 readings were rarely reached
-  // (paced replays of 12 dev drives at ocr_hz 5: 24 of 51 signs confirmed at 3, 36 at 2). But 2 unsure ones
-  // are not enough: a 30 px digital 30 was read "35" at 0.50 and 0.69 and confirmed as 35 before its 0.89
-  // "30" came. Over 24 paced dev drives every wrong two-digit reading was below 0.70; a digital 50 read five
-  // times at 0.09-0.72 (its legend garbled) confirms at its third.
+  // Live sources (OCR runs asynchronously): this many agreeing readings suffice when the value of one of them
+  // was read at least confident_reading confident (its weakest character: SpeedText::value_confidence);
+  // otherwise min_readings (sync's 3) are needed. A sign is legible for 1-1.5 s and the worker reads it less
+  // often than sync's 10 times a second, so 3 readings are often not reached (paced replays of 12 dev drives
+  // at ocr_hz 5: 24 of 51 signs confirmed at 3, 36 at 2). But 2 unsure ones are not enough: a 30 px digital
+  // 30 was read "35" at 0.50 and 0.69 and confirmed as 35 before its 0.89 "30" came. The mean confidence of a
+  // reading hides an unsure digit: on two paced runs of the unseen drives (ocr_hz 10), 9 of 27 wrong
+  // two-digit readings had a mean of 0.75 or more ("SPEED LIMIT S0" for a 60 at 0.88, its S at 0.23), only 2
+  // a value confidence that high, while 1021 of 1216 right ones had (896 by the mean).
   int min_readings_async = 2;
   double confident_reading = 0.75;
   // Set by confirm_rules() from the two above for live sources, not read from YAML: the number of readings

@@ -318,10 +318,10 @@ Result<SignReading> SpeedReader::read_candidate(SignReader& reader, cv::Mat imag
                        cvRound(image.rows * 0.42));
   auto digits = reader.read_crop(image(panel & cv::Rect(0, 0, image.cols, image.rows)), kind);
   if (!digits || !digits->parsed.value_mph) return r;
-  const std::string text = r->text + " " + digits->text;
-  SignReading merged = *r;
-  merged.text = text;
-  merged.parsed = parse_speed_text(text, {r->colour, kind, false});
+  std::vector<TextLine> lines = r->lines;
+  lines.insert(lines.end(), digits->lines.begin(), digits->lines.end());
+  SignReading merged = make_reading(std::move(lines), {r->colour, kind, false});
+  merged.box = r->box;
   merged.confidence = std::min(r->confidence > 0 ? r->confidence : 1.0F, digits->confidence);
   return merged;
 }

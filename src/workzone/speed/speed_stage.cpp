@@ -17,6 +17,11 @@ nlohmann::json box_json(const cv::Rect2f& b) {
   return {std::lround(b.x), std::lround(b.y), std::lround(b.width), std::lround(b.height)};
 }
 
+nlohmann::json value_confidence_json(const SpeedText& parsed) {
+  if (!parsed.value_mph) return nullptr;
+  return std::round(double{parsed.value_confidence} * 1000.0) / 1000.0;
+}
+
 // Each line with the confidence of each of its characters: the reading's mean hides which characters were
 // unsure, and the value's digits are what matter.
 nlohmann::json lines_json(const std::vector<TextLine>& lines) {
@@ -203,6 +208,7 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
                             {"class", to_string(parsed.cls)},
                             {"value_mph", opt_json(parsed.value_mph)},
                             {"confidence", std::round(double{r.reading.confidence} * 1000.0) / 1000.0},
+                            {"value_confidence", value_confidence_json(parsed)},
                             {"lines", lines_json(r.reading.lines)},
                             {"colour", to_string(r.reading.colour)},
                             {"box", box_json(r.box)}});

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <tuple>
+#include <utility>
 
 #include <spdlog/spdlog.h>
 
@@ -167,16 +169,21 @@ struct Span {
   std::size_t end = 0;  // exclusive
   Kw kw = kCount;       // kCount marks a number
   int value = 0;
+  // A number's characters that make its value (confusable letters trimmed off its ends excluded).
+  std::size_t value_begin = 0;
+  std::size_t value_end = 0;
 };
 
 class Scanner {
  public:
   explicit Scanner(std::string_view text) {
     bool gap = true;
-    for (char raw : text) {
+    for (std::size_t at = 0; at < text.size(); ++at) {
+      const char raw = text[at];
       const auto u = static_cast<unsigned char>(raw);
       if (u < 128 && std::isalnum(u)) {
         const char c = static_cast<char>(std::toupper(u));
+        source_.push_back(at);
         boundary_.push_back(gap);
         compact_ += c;
         canon_ += canon(c);
@@ -221,6 +228,10 @@ class Scanner {
   }
 
   const std::vector<Span>& spans() const { return spans_; }
+  // The bytes of the scanned text a number's value was read from.
+  std::pair<std::size_t, std::size_t> value_bytes(const Span& number) const {
+    return {source_[number.value_begin], source_[number.value_end - 1] + 1};
+  }
   bool has(Kw kw) const {
     return std::any_of(spans_.begin(), spans_.end(), [kw](const Span& s) { return s.kw == kw; });
   }
@@ -307,22 +318,26 @@ class Scanner {
     }
     auto value_of = [](const std::string& s) { return s.size() <= 3 ? std::stoi(s) : 10000; };
     int value = value_of(digits);
+    std::size_t value_b = b, value_e = e;
     while (!plausible_limit(value) && digits.size() > 1 && (converted.back() || converted.front())) {
       if (converted.back()) {
         digits.pop_back();
         converted.pop_back();
+        --value_e;
       } else {
         digits.erase(digits.begin());
         converted.erase(converted.begin());
+        ++value_b;
       }
       value = value_of(digits);
     }
     const auto index = static_cast<int>(spans_.size());
-    spans_.push_back({b, e, kCount, value});
+    spans_.push_back({b, e, kCount, value, value_b, value_e});
     for (std::size_t k = b; k < e; ++k) owner_[k] = index;
   }
 
   std::string compact_;
+  std::vector<std::size_t> source_;  // byte offset in the scanned text of each character of compact_
   std::string canon_;
   std::vector<bool> boundary_;
   std::vector<int> owner_;
@@ -414,6 +429,8 @@ SpeedText parse_speed_text(std::string_view text, const TextContext& context) {
   // after NEXT it is a distance; otherwise it is a bare numeral.
   std::optional<int> slot_value;
   std::optional<int> bare_value;
+  const Span* slot_span = nullptr;
+  const Span* bare_span = nullptr;
   int bare_count = 0;
   bool unit_value = false;
   for (std::size_t i = 0; i < spans.size(); ++i) {
@@ -424,16 +441,24 @@ SpeedText parse_speed_text(std::string_view text, const TextContext& context) {
     const bool after_limit = prev == kLimit || prev == kSpeedLimit || prev == kReducedSpeed;
     const bool before_unit = next == kMph;
     if (after_limit || before_unit) {
-      if (!slot_value || after_limit) slot_value = spans[i].value;
+      if (!slot_value || after_limit) {
+        slot_value = spans[i].value;
+        slot_span = &spans[i];
+      }
       unit_value |= before_unit;
     } else {
       bare_value = spans[i].value;
+      bare_span = &spans[i];
       ++bare_count;
     }
   }
   std::optional<int> candidate = slot_value;
+  const Span* candidate_span = slot_span;
   const bool bare = !candidate && bare_count == 1;
-  if (bare) candidate = bare_value;
+  if (bare) {
+    candidate = bare_value;
+    candidate_span = bare_span;
+  }
 
   out.limit_phrase = scan.has(kSpeedLimit) || scan.has(kLimit);
   out.advisory_phrase = scan.has(kSlow) || scan.has(kReduceSpeed);
@@ -495,6 +520,7 @@ SpeedText parse_speed_text(std::string_view text, const TextContext& context) {
   const bool static_sign = context.kind == SignKind::kStaticSign || context.kind == SignKind::kR2_1 ||
                            context.kind == SignKind::kUnknown;
   out.value_mph = candidate;
+  std::tie(out.value_begin, out.value_end) = scan.value_bytes(*candidate_span);
   if (pending_phrase || (reduced && !out.advisory_phrase))
     return finish(ReadingClass::kPending, "limit ahead (W3-5)");
   if (warning_colour && static_sign) {

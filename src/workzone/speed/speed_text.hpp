@@ -46,8 +46,14 @@ struct SpeedText {
   bool fines = false;                // FINES DOUBLE / HIGHER
   bool overlay = false;              // read as a camera overlay (TextContext::overlay): never a sign
   std::vector<int> rejected_values;  // numbers in a speed slot that are not 5..85 in steps of 5
-  std::string normalized;            // upper-case tokens after contextual confusion repair
-  std::string reason;                // why this class (one phrase, for events and debugging)
+  // The bytes of the parsed text value_mph was read from (confusable letters trimmed off its ends
+  // excluded), and the lowest recognition confidence among their characters, which the sign reader sets
+  // (the parser sees no confidences; 0 until set). A reading's mean confidence hides an unsure digit.
+  std::size_t value_begin = 0;
+  std::size_t value_end = 0;
+  float value_confidence = 0.0F;
+  std::string normalized;  // upper-case tokens after contextual confusion repair
+  std::string reason;      // why this class (one phrase, for events and debugging)
 };
 
 /// Classifies one reading (all text lines of one sign, joined with spaces, in reading order).
