@@ -13,8 +13,8 @@ struct SpeedConfig {
   bool enabled = true;
   // Live sources: the candidate worker starts a pass at most this often, each on the freshest frame's
   // candidates (largest first, up to max_candidates). A pass takes 46 ms beside the frame loop and the
-  // full-frame worker on stop 22's 2-core machine, where 5 Hz left the CPU idle half the time: paced unseen
-  // drives (seeds 741-745 and 791-800, 130 signs) confirmed 86 signs at 5 Hz and 97 at 10 Hz (6.8-7.2
+  // full-frame worker on the 2-core machine of stops 22-23, so at 5 Hz the worker idled: paced unseen drives
+  // (seeds 741-745 and 791-800, 130 signs) confirmed 86 signs at 5 Hz and 93-97 in three runs at 10 Hz (5-9
   // passes/s), dev drives 33 and 37, no wrong value, 30 fps held. On stop 21's slower machine (~300 ms a
   // pass) both rates ran the worker flat out (4.3 and 6.3 passes/s; dev 36 and 33 signs, within run-to-run
   // noise): a cap the machine cannot reach costs nothing, as the frame loop never waits for the worker.
