@@ -257,16 +257,9 @@ TEST(SpeedReader, AsyncReadsTheFullFrameBesideTheCandidates) {
 }
 
 TEST(SpeedStage, AsyncReadingAsksForItsOwnNumberOfReadings) {
-  SpeedConfig config;
-  config.confirm.min_readings = 3;
-  config.confirm.min_readings_async = 2;
-  EXPECT_EQ(confirm_rules(config.confirm, SpeedReaderMode::kSync).min_readings, 3);
-  EXPECT_EQ(confirm_rules(config.confirm, SpeedReaderMode::kSync).min_confident_readings, 0)
+  EXPECT_EQ(reading_pace(SpeedReaderMode::kSync), ReadingPace::kReplay)
       << "sync: 3 readings, however confident";
-  EXPECT_EQ(confirm_rules(config.confirm, SpeedReaderMode::kAsync).min_readings, 3);
-  EXPECT_EQ(confirm_rules(config.confirm, SpeedReaderMode::kAsync).min_confident_readings, 2);
-  EXPECT_EQ(confirm_rules(config.confirm, SpeedReaderMode::kAsync).min_track_frames,
-            config.confirm.min_track_frames);
+  EXPECT_EQ(reading_pace(SpeedReaderMode::kAsync), ReadingPace::kLive);
   EXPECT_EQ(SpeedConfig{}.confirm.min_readings, 3) << "sync's default";
   EXPECT_EQ(SpeedConfig{}.confirm.min_readings_async, 2);
   EXPECT_DOUBLE_EQ(SpeedConfig{}.confirm.confident_reading, 0.75);

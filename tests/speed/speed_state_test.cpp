@@ -478,15 +478,16 @@ TEST(SignTracker, ATrackThatReadNothingIsReadAgainOnceItsSignHasGrown) {
 TEST(SignTracker, TwoUnsureReadingsWaitForAThird) {
   SpeedConfirmConfig rules;
   rules.min_readings = 3;
-  rules.min_confident_readings = 2;
+  rules.min_readings_async = 2;
   rules.confident_reading = 0.75;
+  ReadingPace pace = ReadingPace::kLive;
   struct Read {
     int frame;
     float line_confidence;
     float value_confidence;
   };
   const auto see = [&](const std::vector<Read>& reads, int value_read_last = 35) {
-    SignTracker tracker(rules);
+    SignTracker tracker(rules, pace);
     std::vector<SignDecision> all;
     for (int f = 0; f < 40; ++f) {
       std::optional<SpeedText> r;
@@ -514,7 +515,7 @@ TEST(SignTracker, TwoUnsureReadingsWaitForAThird) {
   EXPECT_EQ(sure[0].value_mph, 35);
   EXPECT_EQ(sure[0].frame, 20);
   EXPECT_TRUE(see({{16, 0.88F, 0.23F}, {20, 0.90F, 0.60F}}).empty()) << "confident lines, unsure values";
-  rules.min_confident_readings = 0;
+  pace = ReadingPace::kReplay;
   EXPECT_TRUE(see({{16, 0.95F, 0.95F}, {20, 0.99F, 0.99F}}).empty())
       << "sync: three readings, however confident";
 }

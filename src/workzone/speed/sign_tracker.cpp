@@ -331,7 +331,7 @@ void SignTracker::decide(Track& t, std::int64_t frame, std::vector<SignDecision>
   } else {
     const int agreeing = static_cast<int>(std::lround(best->second));
     const bool enough = agreeing >= config_.min_readings ||
-                        (config_.min_confident_readings > 0 && agreeing >= config_.min_confident_readings &&
+                        (min_confident_readings_ > 0 && agreeing >= min_confident_readings_ &&
                          top_value_confidence[best->first] >= config_.confident_reading);
     accept = t.frames >= config_.min_track_frames && enough && share >= config_.min_agreement &&
              (config_.max_silent_reads == 0 || t.silent_reads < config_.max_silent_reads);

@@ -21,9 +21,6 @@ struct SpeedConfirmConfig {
   // a value confidence that high, while 1021 of 1216 right ones had (896 by the mean).
   int min_readings_async = 2;
   double confident_reading = 0.75;
-  // Set by confirm_rules() from the two above for live sources, not read from YAML: the number of readings
-  // that suffice when one is confident (0 = min_readings always).
-  int min_confident_readings = 0;
   // Message boards: confidence-weighted vote over frames and phases (reference: 1.2 and 0.55).
   double board_min_weight = 1.2;
   double board_min_dominance = 0.55;

@@ -82,14 +82,12 @@ FrameVote frame_vote(const SpeedText& kept, float kept_confidence, const SpeedTe
   return vote;
 }
 
-SpeedConfirmConfig confirm_rules(const SpeedConfirmConfig& config, SpeedReaderMode mode) {
-  SpeedConfirmConfig rules = config;
-  rules.min_confident_readings = mode == SpeedReaderMode::kAsync ? config.min_readings_async : 0;
-  return rules;
+ReadingPace reading_pace(SpeedReaderMode mode) {
+  return mode == SpeedReaderMode::kAsync ? ReadingPace::kLive : ReadingPace::kReplay;
 }
 
 SpeedStage::SpeedStage(std::unique_ptr<SpeedReader> reader, const SpeedConfig& config)
-    : reader_(std::move(reader)), config_(config), tracker_(confirm_rules(config.confirm, reader_->mode())) {}
+    : reader_(std::move(reader)), config_(config), tracker_(config.confirm, reading_pace(reader_->mode())) {}
 
 SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image, ZoneState zone) {
   std::vector<SpeedCandidate> candidates = speed_candidates(p.detections, image);

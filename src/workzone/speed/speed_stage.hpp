@@ -43,8 +43,8 @@ struct FrameVote {
 FrameVote frame_vote(const SpeedText& kept, float kept_confidence, const SpeedText& other,
                      float other_confidence);
 
-/// The tracker's rules for a reader mode: async reads a sign less often, so it needs fewer readings.
-SpeedConfirmConfig confirm_rules(const SpeedConfirmConfig& config, SpeedReaderMode mode);
+/// How often a reader mode reads the signs: async reads them less often, so it needs fewer readings.
+ReadingPace reading_pace(SpeedReaderMode mode);
 
 class SpeedStage {
  public:
