@@ -529,6 +529,72 @@ TEST(SignTracker, ShortSightingYieldsNoLimit) {
                     .empty());
 }
 
+/// An R2-1 tracked frames 0-11 at x 300 and read `first` on frames 3, 7 and 11, missed by the detector until
+/// `gap` frames later, then seen 10 frames at x 300 + `shift` (a new track: the old one is stale and the
+/// boxes do not overlap) and read `second` on its 3rd and 7th frame. The decisions made, and the second
+/// track's id. The first track's boxes are proposed as `first_kind`.
+std::pair<std::vector<SignDecision>, int> see_sign_over_two_tracks(const SpeedConfirmConfig& rules,
+                                                                   const char* first, const char* second,
+                                                                   int gap = 14, float shift = 45.0F,
+                                                                   SignKind first_kind = SignKind::kR2_1) {
+  SignTracker tracker(rules);
+  std::vector<SignDecision> all;
+  std::vector<int> ids;
+  const auto read = [](const char* s) -> std::optional<SpeedText> {
+    return text(s, SignColour::kWhite, SignKind::kR2_1);
+  };
+  for (int f = 0; f < 12; ++f)
+    for (auto& d : tracker.update(f, {obs(300, first_kind, f % 4 == 3 ? read(first) : std::nullopt)}))
+      all.push_back(d);
+  int second_track = -1;
+  for (int k = 0; k < 10; ++k) {
+    const int f = 11 + gap + k;
+    for (auto& d : tracker.update(
+             f, {obs(300 + shift, SignKind::kR2_1, k % 4 == 2 ? read(second) : std::nullopt)}, &ids))
+      all.push_back(d);
+    second_track = ids.at(0);
+  }
+  return {all, second_track};
+}
+
+TEST(SignTracker, ASignsReadingsSplitOverTwoTracksArePooled) {
+  SpeedConfirmConfig rules;
+  rules.min_readings = 3;
+  const auto [pooled, second] = see_sign_over_two_tracks(rules, "SPEED LIMIT 65", "SPEED LIMIT 65");
+  ASSERT_EQ(pooled.size(), 1U) << "12 + 10 frames, 5 agreeing readings";
+  EXPECT_EQ(pooled[0].value_mph, 65);
+  EXPECT_EQ(pooled[0].cls, ReadingClass::kRegulatory);
+  EXPECT_EQ(pooled[0].track_id, second) << "the decision names the track that sees the sign";
+  EXPECT_EQ(pooled[0].frame, 11 + 14 + 2) << "at the first reading of the second track: 15 frames, 4 reads";
+
+  rules.link_gap_frames = 0;
+  EXPECT_TRUE(see_sign_over_two_tracks(rules, "SPEED LIMIT 65", "SPEED LIMIT 65").first.empty())
+      << "unlinked, neither track is seen 15 frames";
+}
+
+TEST(SignTracker, ASignProposedAsAnotherKindOnItsFirstTrackIsStillPooled) {
+  SpeedConfirmConfig rules;
+  rules.min_readings = 3;
+  const auto [pooled, second] =
+      see_sign_over_two_tracks(rules, "SPEED LIMIT 65", "SPEED LIMIT 65", 14, 45.0F, SignKind::kDigitalSign);
+  ASSERT_EQ(pooled.size(), 1U);
+  EXPECT_EQ(pooled[0].value_mph, 65);
+  EXPECT_EQ(pooled[0].source, LimitSource::kStaticSign) << "the kind of the track that sees the sign";
+}
+
+TEST(SignTracker, TracksArePooledOnlyWhenTheyReadTheSameValueNearby) {
+  SpeedConfirmConfig rules;
+  rules.min_readings = 2;
+  EXPECT_TRUE(see_sign_over_two_tracks(rules, "SPEED LIMIT 45", "SPEED LIMIT 65").first.empty())
+      << "another value: another sign (an R2-1 and the limit after it)";
+  EXPECT_TRUE(see_sign_over_two_tracks(rules, "SPEED LIMIT 65", "SPEED LIMIT 65", 14, 200.0F).first.empty())
+      << "four sign sizes away";
+  EXPECT_TRUE(see_sign_over_two_tracks(rules, "SPEED LIMIT 65", "SPEED LIMIT 65", 25).first.empty())
+      << "seen again after 25 frames";
+  EXPECT_EQ(see_sign_over_two_tracks(rules, "SPEED LIMIT 65", "SPEED LIMIT 65", 20).first.size(), 1U)
+      << "after 20";
+}
+
 TEST(SignTracker, TwoSignsKeepSeparateIdentities) {
   SignTracker tracker(SpeedConfirmConfig{});
   std::vector<int> ids;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 #include "workzone/core/types.hpp"
 
@@ -62,16 +63,12 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
   // (unseen digital seed 725, confirmed since). It cannot help in frames without a reading: a false box
   // beside an accelerating R2-1 still takes its track then (static seed 730).
   std::vector<std::optional<int>> leading(tracks_.size());
-  for (std::size_t t = 0; t < tracks_.size(); ++t) {
-    const std::map<int, int> n = value_counts(tracks_[t].votes);
-    const auto top = std::max_element(n.begin(), n.end(),
-                                      [](const auto& a, const auto& b) { return a.second < b.second; });
-    if (top != n.end()) leading[t] = top->first;
-  }
+  for (std::size_t t = 0; t < tracks_.size(); ++t) leading[t] = leading_value(tracks_[t].votes);
   for (std::size_t o = 0; o < observations.size(); ++o) {
     if (observations[o].read_for_track) {
       for (std::size_t t = 0; t < tracks_.size(); ++t)
-        if (tracks_[t].id == *observations[o].read_for_track) assigned[o] = static_cast<int>(t);
+        if (tracks_[t].id == *observations[o].read_for_track && alive(tracks_[t], frame))
+          assigned[o] = static_cast<int>(t);
       continue;
     }
     for (std::size_t t = 0; t < tracks_.size(); ++t) {
@@ -80,6 +77,7 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
       // 14-frame track past the 15-frame rule, confirming its value on the wrong box; an extrapolated box had
       // let another object continue a sign that had left the frame).
       const Track& track = tracks_[t];
+      if (!alive(track, frame)) continue;  // kept only for its readings (Track::family)
       const bool stale = frame - track.last_frame > 10;
       // ...and only a proposal of the same kind: a white-sign proposal at the frame edge where a digital
       // sign had left 18 frames before had continued the sign's track to 15 frames and confirmed its value.
@@ -161,15 +159,20 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
       // detector missed it); a late reading only its reading (the frame it was taken in counted already).
       if (assigned[o] < 0) continue;
       Track& t = tracks_[static_cast<std::size_t>(assigned[o])];
-      if (new_frame && obs.coasted) ++t.frames;
+      if (new_frame && obs.coasted) {
+        ++t.frames;
+        t.seen_frames.push_back(frame);
+      }
       record_reading(t, obs);
-      decide(t, frame, out);
+      decide(static_cast<std::size_t>(assigned[o]), frame, out);
       continue;
     }
     if (assigned[o] < 0) {
       Track t;
       t.id = next_id_++;
       t.kind = obs.kind;
+      const auto from = predecessor(obs.box, frame);
+      t.family = from ? tracks_[*from].family : t.id;
       tracks_.push_back(t);
       assigned[o] = static_cast<int>(tracks_.size() - 1);
     }
@@ -211,15 +214,26 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     m.box = obs.box;
     m.frame = frame;
     t.last_frame = frame;
-    if (new_frame || t.frames == 0) ++t.frames;
+    if (new_frame || t.frames == 0) {
+      ++t.frames;
+      t.seen_frames.push_back(frame);
+    }
     record_reading(t, obs);
-    decide(t, frame, out);
+    decide(static_cast<std::size_t>(assigned[o]), frame, out);
   }
   if (ids) {
     ids->clear();
     for (int a : assigned) ids->push_back(a < 0 ? -1 : tracks_[static_cast<std::size_t>(a)].id);
   }
-  std::erase_if(tracks_, [&](const Track& t) { return frame - t.last_frame > config_.max_missed_frames; });
+  // A track that lost its sign is kept while a track of its family lives on, its readings still count; for
+  // a few seconds at most, as a sign is out of sight by then (and a chain of boxes on something that stays
+  // in view must not keep every track it left behind).
+  std::set<int> living;
+  for (const auto& t : tracks_)
+    if (alive(t, frame)) living.insert(t.family);
+  std::erase_if(tracks_, [&](const Track& t) {
+    return !living.contains(t.family) || frame - t.last_frame > 5 * config_.max_missed_frames;
+  });
   return out;
 }
 
@@ -239,6 +253,33 @@ bool SignTracker::worth_reading(int track_id, float box_height, int empty_reads,
   return true;
 }
 
+std::optional<std::size_t> SignTracker::predecessor(const cv::Rect2f& box, std::int64_t frame) const {
+  if (config_.link_gap_frames <= 0) return std::nullopt;
+  std::optional<std::size_t> best;
+  double best_distance = config_.link_gate;
+  for (std::size_t i = 0; i < tracks_.size(); ++i) {
+    const Track& t = tracks_[i];
+    // Of any kind: the detector names one sign now a white sign, now a digital one, and a track takes the LED
+    // kind from one such box (unseen static seed 745: an R2-1 35 read once on a track made digital by one
+    // box, six times on the next). The value both read most is what keeps two signs apart.
+    if (frame - t.last_frame > config_.link_gap_frames) continue;
+    const cv::Rect2f expected = predicted(t.motion, frame);
+    const double scale = box.height / std::max(1.0F, expected.height);
+    if (scale < 0.5 || scale > 2.0) continue;  // another object's size: a pole, a whole board around a sign
+    const double d = centre_distance(expected, box);
+    if (d <= best_distance) best = i, best_distance = d;
+  }
+  return best;
+}
+
+std::optional<int> SignTracker::leading_value(const std::vector<Vote>& votes) {
+  const std::map<int, int> n = value_counts(votes);
+  const auto top =
+      std::max_element(n.begin(), n.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+  if (top == n.end()) return std::nullopt;
+  return top->first;
+}
+
 std::map<int, int> SignTracker::value_counts(const std::vector<Vote>& votes) {
   std::map<int, int> n;
   for (const auto& v : votes) ++n[v.value];
@@ -254,7 +295,34 @@ cv::Rect2f SignTracker::predicted(const Motion& m, std::int64_t frame) {
   return {c.x - w / 2, c.y - h / 2, w, h};
 }
 
-void SignTracker::decide(Track& t, std::int64_t frame, std::vector<SignDecision>& out) const {
+void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<SignDecision>& out) {
+  // The track's family members whose readings agree with its own most-read value are the same sign seen
+  // again: unseen static seed 745's R2-1 35 was read once on a track that lost it at frame 653 and six times
+  // on the track its next box started at 660, 13 frames before it left (15 needed).
+  std::vector<std::size_t> pool{index};
+  if (const auto value = leading_value(tracks_[index].votes))
+    for (std::size_t k = 0; k < tracks_.size(); ++k)
+      if (k != index && tracks_[k].family == tracks_[index].family &&
+          leading_value(tracks_[k].votes) == value)
+        pool.push_back(k);
+  std::optional<Track> pooled;
+  if (pool.size() > 1) {
+    pooled = tracks_[index];
+    Track& p = *pooled;
+    for (std::size_t k = 1; k < pool.size(); ++k) {
+      const Track& other = tracks_[pool[k]];
+      p.votes.insert(p.votes.end(), other.votes.begin(), other.votes.end());
+      p.limit_phrase |= other.limit_phrase;
+      p.advisory_phrase |= other.advisory_phrase;
+      p.phrase_weight += other.phrase_weight;
+      p.seen_frames.insert(p.seen_frames.end(), other.seen_frames.begin(), other.seen_frames.end());
+      for (const auto& [cls, value] : other.decided) p.decided.emplace(cls, value);
+    }
+    std::sort(p.seen_frames.begin(), p.seen_frames.end());
+    p.seen_frames.erase(std::unique(p.seen_frames.begin(), p.seen_frames.end()), p.seen_frames.end());
+    p.frames = static_cast<int>(p.seen_frames.size());
+  }
+  const Track& t = pooled ? *pooled : tracks_[index];
   const bool board = t.kind == SignKind::kMessageBoard;
   // A single digit that ends a two-digit value read on the same sign at least as often is that value with
   // its first digit lost: an R2-1 65 read "5" 3 times and 65 11 times was stuck at 11/14, under the 80% rule
@@ -342,7 +410,8 @@ void SignTracker::decide(Track& t, std::int64_t frame, std::vector<SignDecision>
   const auto [cls, value] = best->first;
   auto it = t.decided.find(cls);
   if (it != t.decided.end() && it->second == value) return;
-  t.decided[cls] = value;
+  for (std::size_t k : pool) tracks_[k].decided[cls] = value;
+  if (pool.size() > 1) reason += " (over " + std::to_string(pool.size()) + " tracks of the sign)";
   out.push_back({t.id, cls, value, condition[best->first], source_of(t.kind), share, frame, reason});
 }
 

@@ -110,10 +110,21 @@ class SignTracker {
     int empty_reads = 0;                  // readings since the last one that found any text at all
     float read_height = 0.0F;             // box height of the latest reading
     std::map<ReadingClass, int> decided;  // value already emitted per class
+    // The sign's identity across tracks: a track started where another had just been seen is of the other's
+    // family, and their readings are pooled when they agree (decide()).
+    int family = 0;
+    std::vector<std::int64_t> seen_frames;  // the frames counted in `frames`, ascending
   };
-  void decide(Track& t, std::int64_t frame, std::vector<SignDecision>& out) const;
+  void decide(std::size_t track, std::int64_t frame, std::vector<SignDecision>& out);
+  // Index of the track a new track for `box` (first seen in `frame`) continues the identity of: the nearest
+  // one seen at most link_gap_frames before, within link_gate of its size.
+  std::optional<std::size_t> predecessor(const cv::Rect2f& box, std::int64_t frame) const;
+  bool alive(const Track& t, std::int64_t frame) const {
+    return frame - t.last_frame <= config_.max_missed_frames;
+  }
   static cv::Rect2f predicted(const Motion& m, std::int64_t frame);
-  static std::map<int, int> value_counts(const std::vector<Vote>& votes);  // how often each value was read
+  static std::map<int, int> value_counts(const std::vector<Vote>& votes);   // how often each value was read
+  static std::optional<int> leading_value(const std::vector<Vote>& votes);  // the most read one
 
   SpeedConfirmConfig config_;
   int min_confident_readings_ = 0;  // 0: min_readings always

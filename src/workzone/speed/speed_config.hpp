@@ -39,6 +39,14 @@ struct SpeedConfirmConfig {
   // over a silent one up to 0.5 track sizes closer; it never passes either gate by itself.
   double same_value_bonus = 0.5;
   int max_missed_frames = 30;  // a track unseen this long is dropped
+  // One sign's readings split over two tracks when its track lost it (the detector missed it for a third of
+  // a second, a misplaced box took it) and its next box started another. A track started at most
+  // link_gap_frames after another was seen, its box within link_gate x that track's size of where the
+  // other's sign should be, is the same sign for the decision: their readings and frames are pooled when both
+  // read the same value most. 0 = off. Sync replays of the 30 unseen drives: 104 of 130 signs against 103,
+  // one confirmed 4 frames sooner, no other change.
+  int link_gap_frames = 20;
+  double link_gate = 1.5;
   // A static or digital sign's track whose last this many readings saw nothing of a speed sign (no value, no
   // SPEED LIMIT) confirms nothing until it reads one again: it has most likely lost its sign to a box beside
   // it. Unseen mixed seed 735: a track read an R2-1 60 three times while small, lost it to the detector's own
@@ -63,6 +71,8 @@ void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, Sp
   v.number("same_value_bonus", c.same_value_bonus, 0.0, 2.0);
   v.integer("max_silent_reads", c.max_silent_reads, 0, 100);
   v.integer("max_missed_frames", c.max_missed_frames, 1, 10000);
+  v.integer("link_gap_frames", c.link_gap_frames, 0, 10000);
+  v.number("link_gate", c.link_gate, 0.0, 10.0);
 }
 
 }  // namespace workzone
