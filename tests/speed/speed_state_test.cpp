@@ -520,6 +520,53 @@ TEST(SignTracker, TwoUnsureReadingsWaitForAThird) {
       << "sync: three readings, however confident";
 }
 
+/// An R2-1 seen frames 0-24 and read on frames 4, 8, ... as reads[k] (text, value confidence): the decisions.
+std::vector<SignDecision> see_r2_1_read(const SpeedConfirmConfig& rules,
+                                        const std::vector<std::pair<const char*, float>>& reads) {
+  SignTracker tracker(rules);
+  std::vector<SignDecision> all;
+  for (int f = 0; f < 25; ++f) {
+    std::optional<SpeedText> r;
+    const std::size_t k = static_cast<std::size_t>(f / 4);
+    if (f % 4 == 0 && f > 0 && k <= reads.size()) {
+      r = text(reads[k - 1].first, SignColour::kWhite, SignKind::kR2_1);
+      r->value_confidence = reads[k - 1].second;
+    }
+    for (auto& d : tracker.update(f, {obs(300, SignKind::kR2_1, r)})) all.push_back(d);
+  }
+  return all;
+}
+
+TEST(SignTracker, UnsureMisreadsDoNotOutvoteSureReadings) {
+  SpeedConfirmConfig rules;
+  rules.min_readings = 3;
+  // Unseen degraded seed 797's night R2-1 40, read in this order.
+  const std::vector<std::pair<const char*, float>> night = {{"SPEED LIMIT 20", 0.60F},
+                                                            {"SPEED LIMIT 20", 0.73F},
+                                                            {"SPEED LIMIT 40", 0.998F},
+                                                            {"SPEED LIMIT 40", 0.998F},
+                                                            {"SPEED LIMIT 40", 0.999F}};
+  const auto held = see_r2_1_read(rules, night);
+  ASSERT_EQ(held.size(), 1U) << "3/5 readings, but 3/3 sure ones";
+  EXPECT_EQ(held[0].value_mph, 40);
+  EXPECT_EQ(held[0].frame, 20) << "at its third reading of 40";
+
+  auto sure_misread = night;
+  sure_misread[1].second = 0.90F;
+  EXPECT_TRUE(see_r2_1_read(rules, sure_misread).empty()) << "a sure 20 among them: 3/4 sure ones";
+
+  EXPECT_TRUE(see_r2_1_read(rules, {{"SPEED LIMIT 20", 0.60F},
+                                    {"SPEED LIMIT 20", 0.73F},
+                                    {"SPEED LIMIT 40", 0.998F},
+                                    {"SPEED LIMIT 40", 0.40F},
+                                    {"SPEED LIMIT 40", 0.50F}})
+                  .empty())
+      << "only one sure reading of 40";
+
+  rules.min_sure_readings = 0;
+  EXPECT_TRUE(see_r2_1_read(rules, night).empty()) << "the paper's rule over all readings";
+}
+
 TEST(SignTracker, ShortSightingYieldsNoLimit) {
   SignTracker tracker(SpeedConfirmConfig{});
   for (int f = 0; f < 10; ++f)

@@ -365,8 +365,10 @@ void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<Sign
   std::map<std::pair<ReadingClass, int>, double> score;
   std::map<std::pair<ReadingClass, int>, float> top_value_confidence;
   std::map<std::pair<ReadingClass, int>, std::string> condition;
+  std::map<std::pair<ReadingClass, int>, int> sure;  // readings at least confident_reading sure of the value
   double total = 0;
   int counted = 0;
+  int sure_counted = 0;
   for (const auto& v : t.votes) {
     const ReadingClass cls = effective(v);
     if (cls == ReadingClass::kNone || cls == ReadingClass::kZoneCue) continue;
@@ -376,6 +378,10 @@ void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<Sign
     condition[{cls, v.value}] = v.condition;
     total += w;
     ++counted;
+    if (v.value_confidence >= config_.confident_reading) {
+      ++sure[{cls, v.value}];
+      ++sure_counted;
+    }
   }
   if (score.empty()) return;
   const auto best = std::max_element(score.begin(), score.end(),
@@ -401,10 +407,16 @@ void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<Sign
     const bool enough = agreeing >= config_.min_readings ||
                         (min_confident_readings_ > 0 && agreeing >= min_confident_readings_ &&
                          top_value_confidence[best->first] >= config_.confident_reading);
-    accept = t.frames >= config_.min_track_frames && enough && share >= config_.min_agreement &&
+    const int sure_agreeing = sure[best->first];
+    const bool sure_agree = config_.min_sure_readings > 0 && sure_agreeing >= config_.min_sure_readings &&
+                            sure_agreeing >= config_.min_agreement * sure_counted;
+    accept = t.frames >= config_.min_track_frames && enough &&
+             (share >= config_.min_agreement || sure_agree) &&
              (config_.max_silent_reads == 0 || t.silent_reads < config_.max_silent_reads);
     reason = std::string(to_string(source_of(t.kind))) + " tracked " + std::to_string(t.frames) +
              " frames, " + std::to_string(agreeing) + "/" + std::to_string(counted) + " readings agree";
+    if (share < config_.min_agreement)
+      reason += ", " + std::to_string(sure_agreeing) + "/" + std::to_string(sure_counted) + " sure ones";
   }
   if (!accept) return;
   const auto [cls, value] = best->first;

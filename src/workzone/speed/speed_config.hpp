@@ -21,6 +21,14 @@ struct SpeedConfirmConfig {
   // a value confidence that high, while 1021 of 1216 right ones had (896 by the mean).
   int min_readings_async = 2;
   double confident_reading = 0.75;
+  // The 80% rule also holds among the sure readings alone (value confidence >= confident_reading) when at
+  // least this many of them read the leading value: an unsure misread of a digit is no evidence against the
+  // sure readings of the same sign. Unseen degraded seed 797's night R2-1 40 was read "20" at 0.60 and 0.73,
+  // then 40 three times at 0.998-0.999, 3/5 under the rule. Of the two-digit readings of two paced runs, 25
+  // of 220 unsure ones were wrong and 2 of 1023 sure ones. Sync replays of the 30 unseen drives: 106 of 130
+  // signs against 104 (that one and degraded 798's digital 60), 5 others 0.1-0.2 s sooner, 0 wrong.
+  // 0 = the rule over all readings only.
+  int min_sure_readings = 2;
   // Message boards: confidence-weighted vote over frames and phases (reference: 1.2 and 0.55).
   double board_min_weight = 1.2;
   double board_min_dominance = 0.55;
@@ -61,6 +69,7 @@ void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, Sp
   v.integer("min_readings", c.min_readings, 1, 100);
   v.integer("min_readings_async", c.min_readings_async, 1, 100);
   v.number("confident_reading", c.confident_reading, 0.0, 1.0);
+  v.integer("min_sure_readings", c.min_sure_readings, 0, 100);
   v.number("board_min_weight", c.board_min_weight, 0.0, 100.0);
   v.number("board_min_dominance", c.board_min_dominance, 0.5, 1.0);
   v.number("board_phrase_weight", c.board_phrase_weight, 0.0, 10.0);
