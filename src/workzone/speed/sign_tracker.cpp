@@ -159,10 +159,7 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
       // detector missed it); a late reading only its reading (the frame it was taken in counted already).
       if (assigned[o] < 0) continue;
       Track& t = tracks_[static_cast<std::size_t>(assigned[o])];
-      if (new_frame && obs.coasted) {
-        ++t.frames;
-        t.seen_frames.push_back(frame);
-      }
+      if (new_frame && obs.coasted) t.seen_frames.push_back(frame);
       record_reading(t, obs);
       decide(static_cast<std::size_t>(assigned[o]), frame, out);
       continue;
@@ -201,23 +198,20 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
         t.before_weak = t.motion;
     }
     Motion& m = t.motion;
-    if (t.frames > 0 && frame > m.frame) {
+    if (!t.seen_frames.empty() && frame > m.frame) {
       const float dt = static_cast<float>(frame - m.frame);
       const cv::Point2f was(m.box.x + m.box.width / 2, m.box.y + m.box.height / 2);
       const cv::Point2f now(obs.box.x + obs.box.width / 2, obs.box.y + obs.box.height / 2);
       const float g =
           std::clamp(std::pow(obs.box.height / std::max(1.0F, m.box.height), 1.0F / dt), 0.9F, 1.15F);
-      const bool first = t.frames == 1;
+      const bool first = t.seen_frames.size() == 1;
       m.velocity = first ? (now - was) / dt : 0.5F * m.velocity + 0.5F * (now - was) / dt;
       m.growth = first ? g : 0.5F * m.growth + 0.5F * g;
     }
     m.box = obs.box;
     m.frame = frame;
     t.last_frame = frame;
-    if (new_frame || t.frames == 0) {
-      ++t.frames;
-      t.seen_frames.push_back(frame);
-    }
+    if (new_frame || t.seen_frames.empty()) t.seen_frames.push_back(frame);
     record_reading(t, obs);
     decide(static_cast<std::size_t>(assigned[o]), frame, out);
   }
@@ -320,7 +314,6 @@ void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<Sign
     }
     std::sort(p.seen_frames.begin(), p.seen_frames.end());
     p.seen_frames.erase(std::unique(p.seen_frames.begin(), p.seen_frames.end()), p.seen_frames.end());
-    p.frames = static_cast<int>(p.seen_frames.size());
   }
   const Track& t = pooled ? *pooled : tracks_[index];
   const bool board = t.kind == SignKind::kMessageBoard;
@@ -410,10 +403,10 @@ void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<Sign
     const int sure_agreeing = sure[best->first];
     const bool sure_agree = config_.min_sure_readings > 0 && sure_agreeing >= config_.min_sure_readings &&
                             sure_agreeing >= config_.min_agreement * sure_counted;
-    accept = t.frames >= config_.min_track_frames && enough &&
+    accept = t.frames() >= config_.min_track_frames && enough &&
              (share >= config_.min_agreement || sure_agree) &&
              (config_.max_silent_reads == 0 || t.silent_reads < config_.max_silent_reads);
-    reason = std::string(to_string(source_of(t.kind))) + " tracked " + std::to_string(t.frames) +
+    reason = std::string(to_string(source_of(t.kind))) + " tracked " + std::to_string(t.frames()) +
              " frames, " + std::to_string(agreeing) + "/" + std::to_string(counted) + " readings agree";
     if (share < config_.min_agreement)
       reason += ", " + std::to_string(sure_agreeing) + "/" + std::to_string(sure_counted) + " sure ones";

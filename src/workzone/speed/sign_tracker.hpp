@@ -98,7 +98,6 @@ class SignTracker {
     // overlap with where the sign should be): a misplaced box must not carry the track away from its sign.
     std::optional<Motion> before_weak;
     SignKind kind = SignKind::kStaticSign;
-    int frames = 0;
     std::int64_t last_frame = 0;
     std::vector<Vote> votes;
     bool limit_phrase = false;   // a board phase said SPEED LIMIT
@@ -113,7 +112,8 @@ class SignTracker {
     // The sign's identity across tracks: a track started where another had just been seen is of the other's
     // family, and their readings are pooled when they agree (decide()).
     int family = 0;
-    std::vector<std::int64_t> seen_frames;  // the frames counted in `frames`, ascending
+    std::vector<std::int64_t> seen_frames;  // the frames the sign was seen in, ascending
+    int frames() const { return static_cast<int>(seen_frames.size()); }
   };
   void decide(std::size_t track, std::int64_t frame, std::vector<SignDecision>& out);
   // Index of the track a new track for `box` (first seen in `frame`) continues the identity of: the nearest
