@@ -149,6 +149,41 @@ TEST(SignTracker, SingleDigitOnADigitalSignIsNoVote) {
   EXPECT_EQ(decided[0].reason, "static_sign tracked 15 frames, 2/2 readings agree");
 }
 
+// One box that shows a dark panel (headlight glare at night, a loose box over dark background) makes an
+// R2-1's track digital, so its bare numerals need the legend; its limit is still that of a printed sign.
+// A digital sign is reported as one when it was seen as one in most of its frames of 30 px or more: smaller,
+// the dark-panel test flickers with the LEDs.
+TEST(SignTracker, ALimitIsReportedAsTheSignTypeItsSignWasSeenAsMost) {
+  const auto decide = [](int digital_from, int digital_to, int small_until = 0) {
+    SignTracker tracker(SpeedConfirmConfig{});
+    std::vector<SignDecision> all;
+    for (int f = 0; f < 20; ++f) {
+      const SignKind kind = f >= digital_from && f < digital_to ? SignKind::kDigitalSign : SignKind::kR2_1;
+      const float height = f < small_until ? 25.0F : 35.0F;
+      std::optional<SpeedText> r;
+      if (f % 4 == 0) r = text("SPEED LIMIT 45", SignColour::kWhite, kind);
+      for (auto& d : tracker.update(f, {{cv::Rect2f(300, 100, 0.8F * height, height), kind, r, 0.9F}}))
+        all.push_back(d);
+    }
+    return all;
+  };
+  const auto r2_1 = decide(3, 5);
+  ASSERT_EQ(r2_1.size(), 1U);
+  EXPECT_EQ(r2_1[0].value_mph, 45);
+  EXPECT_EQ(r2_1[0].source, LimitSource::kStaticSign) << "2 of 15 boxes digital";
+  EXPECT_EQ(r2_1[0].reason, "static_sign tracked 15 frames, 4/4 readings agree");
+
+  const auto digital = decide(4, 20);
+  ASSERT_EQ(digital.size(), 1U);
+  EXPECT_EQ(digital[0].source, LimitSource::kDigitalSign) << "11 of 15 boxes digital";
+  EXPECT_EQ(digital[0].reason, "digital_sign tracked 15 frames, 4/4 readings agree");
+
+  const auto small_then_digital = decide(10, 20, 10);
+  ASSERT_EQ(small_then_digital.size(), 1U);
+  EXPECT_EQ(small_then_digital[0].source, LimitSource::kDigitalSign)
+      << "printed in 10 frames, but all under 30 px";
+}
+
 // A 5 mph sign read "15" once (a stray edge read as "1") stays a 5: the single digit is read more often.
 TEST(SignTracker, FiveMphSignWithOneStrayLeadingDigitStaysFive) {
   SignTracker tracker(SpeedConfirmConfig{});

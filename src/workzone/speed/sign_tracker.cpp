@@ -15,7 +15,7 @@ double centre_distance(const cv::Rect2f& a, const cv::Rect2f& b) {
   return cv::norm(ca - cb) / std::max(1.0F, std::max(a.width, a.height));
 }
 
-LimitSource source_of(SignKind kind) {
+LimitSource kind_source(SignKind kind) {
   if (kind == SignKind::kMessageBoard) return LimitSource::kMessageBoard;
   if (kind == SignKind::kDigitalSign) return LimitSource::kDigitalSign;
   return LimitSource::kStaticSign;
@@ -186,6 +186,10 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     // An LED face proposed now as a digital sign, now as a board takes the kind it was seen as most often.
     t.digital_frames += obs.kind == SignKind::kDigitalSign;
     t.board_frames += obs.kind == SignKind::kMessageBoard;
+    if (obs.box.height >= 30.0F) {
+      t.panel_frames += obs.kind == SignKind::kDigitalSign;
+      t.printed_frames += obs.kind == SignKind::kR2_1 || obs.kind == SignKind::kStaticSign;
+    }
     if (t.kind == SignKind::kDigitalSign && t.board_frames > t.digital_frames)
       t.kind = SignKind::kMessageBoard;
     if (t.kind == SignKind::kMessageBoard && t.digital_frames > t.board_frames)
@@ -245,6 +249,17 @@ bool SignTracker::worth_reading(int track_id, float box_height, int empty_reads,
     return t.decided.empty() || grown;
   }
   return true;
+}
+
+LimitSource SignTracker::source_of(const Track& t) {
+  // A track turns digital on the first box that shows a dark LED panel, so that a bare numeral needs the
+  // sign's SPEED LIMIT legend to count; as the reported source that is too eager. Sync runs of the 30 unseen
+  // drives reported 20 of 50 R2-1 limits as digital_sign: night glare and loose boxes over dark background
+  // gave them 1-9 such boxes among 20-30 printed ones. Counted over all boxes, the e2e test's clear digital
+  // sign was printed (20 to 15, the printed ones while small); from 30 px up the dark-panel test holds: 0 of
+  // 50 R2-1 limits and all 37 digital-sign limits of those runs are then reported as what they are.
+  if (t.kind == SignKind::kDigitalSign && t.panel_frames < t.printed_frames) return LimitSource::kStaticSign;
+  return kind_source(t.kind);
 }
 
 std::optional<std::size_t> SignTracker::predecessor(const cv::Rect2f& box, std::int64_t frame) const {
@@ -309,6 +324,10 @@ void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<Sign
       p.limit_phrase |= other.limit_phrase;
       p.advisory_phrase |= other.advisory_phrase;
       p.phrase_weight += other.phrase_weight;
+      p.digital_frames += other.digital_frames;
+      p.board_frames += other.board_frames;
+      p.printed_frames += other.printed_frames;
+      p.panel_frames += other.panel_frames;
       p.seen_frames.insert(p.seen_frames.end(), other.seen_frames.begin(), other.seen_frames.end());
       for (const auto& [cls, value] : other.decided) p.decided.emplace(cls, value);
     }
@@ -406,8 +425,8 @@ void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<Sign
     accept = t.frames() >= config_.min_track_frames && enough &&
              (share >= config_.min_agreement || sure_agree) &&
              (config_.max_silent_reads == 0 || t.silent_reads < config_.max_silent_reads);
-    reason = std::string(to_string(source_of(t.kind))) + " tracked " + std::to_string(t.frames()) +
-             " frames, " + std::to_string(agreeing) + "/" + std::to_string(counted) + " readings agree";
+    reason = std::string(to_string(source_of(t))) + " tracked " + std::to_string(t.frames()) + " frames, " +
+             std::to_string(agreeing) + "/" + std::to_string(counted) + " readings agree";
     if (share < config_.min_agreement)
       reason += ", " + std::to_string(sure_agreeing) + "/" + std::to_string(sure_counted) + " sure ones";
   }
@@ -417,7 +436,7 @@ void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<Sign
   if (it != t.decided.end() && it->second == value) return;
   for (std::size_t k : pool) tracks_[k].decided[cls] = value;
   if (pool.size() > 1) reason += " (over " + std::to_string(pool.size()) + " tracks of the sign)";
-  out.push_back({t.id, cls, value, condition[best->first], source_of(t.kind), share, frame, reason});
+  out.push_back({t.id, cls, value, condition[best->first], source_of(t), share, frame, reason});
 }
 
 }  // namespace workzone

@@ -104,6 +104,10 @@ class SignTracker {
     float phrase_weight = 0.0F;  // summed confidence of the readings that said SPEED LIMIT
     int digital_frames = 0;      // observations as a digital sign / as a message board
     int board_frames = 0;
+    // Observations at least 30 px tall, where the dark-panel test is reliable: as a digital sign, and as a
+    // printed one (R2-1 or a white sign of unknown type).
+    int panel_frames = 0;
+    int printed_frames = 0;
     bool advisory_phrase = false;
     int silent_reads = 0;                 // readings since the last one with a value or SPEED LIMIT
     int empty_reads = 0;                  // readings since the last one that found any text at all
@@ -116,6 +120,8 @@ class SignTracker {
     int frames() const { return static_cast<int>(seen_frames.size()); }
   };
   void decide(std::size_t track, std::int64_t frame, std::vector<SignDecision>& out);
+  // The sign type a confirmed limit is reported with: the kind the track's sign was seen as most.
+  static LimitSource source_of(const Track& t);
   // Index of the track a new track for `box` (first seen in `frame`) continues the identity of: the nearest
   // one seen at most link_gap_frames before, within link_gate of its size.
   std::optional<std::size_t> predecessor(const cv::Rect2f& box, std::int64_t frame) const;
