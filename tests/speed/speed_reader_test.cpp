@@ -256,12 +256,9 @@ TEST(SpeedReader, AsyncReadsTheFullFrameBesideTheCandidates) {
                              [](const SpeedReading& a, const SpeedReading& b) { return a.frame < b.frame; }));
 }
 
-TEST(SpeedStage, AsyncReadingAsksForItsOwnNumberOfReadings) {
-  EXPECT_EQ(reading_pace(SpeedReaderMode::kSync), ReadingPace::kReplay)
-      << "sync: 3 readings, however confident";
-  EXPECT_EQ(reading_pace(SpeedReaderMode::kAsync), ReadingPace::kLive);
-  EXPECT_EQ(SpeedConfig{}.confirm.min_readings, 3) << "sync's default";
-  EXPECT_EQ(SpeedConfig{}.confirm.min_readings_async, 2);
+TEST(SpeedStage, ThreeReadingsOrTwoWithAConfidentValueConfirm) {
+  EXPECT_EQ(SpeedConfig{}.confirm.min_readings, 3);
+  EXPECT_EQ(SpeedConfig{}.confirm.min_confident_readings, 2);
   EXPECT_DOUBLE_EQ(SpeedConfig{}.confirm.confident_reading, 0.75);
 }
 

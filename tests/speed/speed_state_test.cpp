@@ -506,23 +506,22 @@ TEST(SignTracker, ATrackThatReadNothingIsReadAgainOnceItsSignHasGrown) {
   EXPECT_TRUE(confirming.worth_reading(limit, 75, 2, 1.25));
 }
 
-// Live rules: two agreeing readings confirm when the value of one of them was read confidently, otherwise it
+// Two agreeing readings confirm when the value of one of them was read confidently, otherwise it
 // takes three. A 30 px digital 30 read "35" at 0.50 and 0.69 had confirmed 35 on a paced drive before its
 // 0.89 "30" came. The value's own characters decide, not the reading's mean: a paced unseen digital 60 read
 // "SPEED LIMIT S0" at 0.88, the S at 0.23.
 TEST(SignTracker, TwoUnsureReadingsWaitForAThird) {
   SpeedConfirmConfig rules;
   rules.min_readings = 3;
-  rules.min_readings_async = 2;
+  rules.min_confident_readings = 2;
   rules.confident_reading = 0.75;
-  ReadingPace pace = ReadingPace::kLive;
   struct Read {
     int frame;
     float line_confidence;
     float value_confidence;
   };
   const auto see = [&](const std::vector<Read>& reads, int value_read_last = 35) {
-    SignTracker tracker(rules, pace);
+    SignTracker tracker(rules);
     std::vector<SignDecision> all;
     for (int f = 0; f < 40; ++f) {
       std::optional<SpeedText> r;
@@ -550,9 +549,9 @@ TEST(SignTracker, TwoUnsureReadingsWaitForAThird) {
   EXPECT_EQ(sure[0].value_mph, 35);
   EXPECT_EQ(sure[0].frame, 20);
   EXPECT_TRUE(see({{16, 0.88F, 0.23F}, {20, 0.90F, 0.60F}}).empty()) << "confident lines, unsure values";
-  pace = ReadingPace::kReplay;
+  rules.min_confident_readings = 0;
   EXPECT_TRUE(see({{16, 0.95F, 0.95F}, {20, 0.99F, 0.99F}}).empty())
-      << "sync: three readings, however confident";
+      << "0: three readings, however confident";
 }
 
 /// An R2-1 seen frames 0-24 and read on frames 4, 8, ... as reads[k] (text, value confidence): the decisions.

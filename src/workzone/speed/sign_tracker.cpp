@@ -417,7 +417,7 @@ void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<Sign
   } else {
     const int agreeing = static_cast<int>(std::lround(best->second));
     const bool enough = agreeing >= config_.min_readings ||
-                        (min_confident_readings_ > 0 && agreeing >= min_confident_readings_ &&
+                        (config_.min_confident_readings > 0 && agreeing >= config_.min_confident_readings &&
                          top_value_confidence[best->first] >= config_.confident_reading);
     const int sure_agreeing = sure[best->first];
     const bool sure_agree = config_.min_sure_readings > 0 && sure_agreeing >= config_.min_sure_readings &&

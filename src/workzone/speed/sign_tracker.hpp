@@ -41,16 +41,9 @@ struct SignDecision {
   std::string reason;
 };
 
-/// How often the tracked signs are read: a replay reads them every few frames and asks min_readings agreeing
-/// readings; a live worker reads them less often, so min_readings_async suffice there when the value of one
-/// of them was read confidently (SpeedConfirmConfig::confident_reading).
-enum class ReadingPace { kReplay, kLive };
-
 class SignTracker {
  public:
-  explicit SignTracker(SpeedConfirmConfig config, ReadingPace pace = ReadingPace::kReplay)
-      : config_(config),
-        min_confident_readings_(pace == ReadingPace::kLive ? config.min_readings_async : 0) {}
+  explicit SignTracker(SpeedConfirmConfig config) : config_(config) {}
 
   /// Associates this frame's observations with tracks (greedy by IoU, then centre distance) and returns
   /// the decisions that became confirmed in this frame. `ids`, when given, receives each observation's track
@@ -133,7 +126,6 @@ class SignTracker {
   static std::optional<int> leading_value(const std::vector<Vote>& votes);  // the most read one
 
   SpeedConfirmConfig config_;
-  int min_confident_readings_ = 0;  // 0: min_readings always
   std::vector<Track> tracks_;
   int next_id_ = 1;
 };

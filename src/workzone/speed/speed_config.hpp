@@ -10,16 +10,19 @@ struct SpeedConfirmConfig {
   int min_track_frames = 15;
   double min_agreement = 0.80;
   int min_readings = 2;  // OCR runs at ~2-5 Hz, so one sign yields a handful of readings
-  // Live sources (OCR runs asynchronously): this many agreeing readings suffice when the value of one of them
-  // was read at least confident_reading confident (its weakest character: SpeedText::value_confidence);
-  // otherwise min_readings (sync's 3) are needed. A sign is legible for 1-1.5 s and the worker reads it less
-  // often than sync's 10 times a second, so 3 readings are often not reached (paced replays of 12 dev drives
-  // at ocr_hz 5: 24 of 51 signs confirmed at 3, 36 at 2). But 2 unsure ones are not enough: a 30 px digital
-  // 30 was read "35" at 0.50 and 0.69 and confirmed as 35 before its 0.89 "30" came. The mean confidence of a
-  // reading hides an unsure digit: on two paced runs of the unseen drives (ocr_hz 10), 9 of 27 wrong
-  // two-digit readings had a mean of 0.75 or more ("SPEED LIMIT S0" for a 60 at 0.88, its S at 0.23), only 2
-  // a value confidence that high, while 1021 of 1216 right ones had (896 by the mean).
-  int min_readings_async = 2;
+  // This many agreeing readings suffice when the value of one of them was read at least confident_reading
+  // confident (its weakest character: SpeedText::value_confidence); otherwise min_readings (3) are needed.
+  // A sign is legible for 1-1.5 s and many of its readings find nothing (an LED face dark in that frame, a
+  // night sign too faint), so 3 readings are often not reached: on paced replays of 12 dev drives at ocr_hz
+  // 5, 24 of 51 signs confirmed at 3, 36 at 2. But 2 unsure ones are not enough: a 30 px digital 30 was read
+  // "35" at 0.50 and 0.69 and confirmed as 35 before its 0.89 "30" came. The mean confidence of a reading
+  // hides an unsure digit: on two paced runs of the unseen drives (ocr_hz 10), 9 of 27 wrong two-digit
+  // readings had a mean of 0.75 or more ("SPEED LIMIT S0" for a 60 at 0.88, its S at 0.23), only 2 a value
+  // confidence that high, while 1021 of 1216 right ones had (896 by the mean). Replays used to ask 3 however
+  // confident, but they too get few readings with a value of a night or LED sign: with this rule sync replays
+  // of the 30 unseen drives confirm 108 of 130 signs against 106 (degraded digital 795's 70, read "5" twice
+  // and 70 at 0.79 and 0.91; 797's 30), 17 signs 0.03-0.23 s sooner, none wrong. 0 = min_readings alone.
+  int min_confident_readings = 2;
   double confident_reading = 0.75;
   // The 80% rule also holds among the sure readings alone (value confidence >= confident_reading) when at
   // least this many of them read the leading value: an unsure misread of a digit is no evidence against the
@@ -67,7 +70,7 @@ void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, Sp
   v.integer("min_track_frames", c.min_track_frames, 1, 1000);
   v.number("min_agreement", c.min_agreement, 0.5, 1.0);
   v.integer("min_readings", c.min_readings, 1, 100);
-  v.integer("min_readings_async", c.min_readings_async, 1, 100);
+  v.integer("min_confident_readings", c.min_confident_readings, 0, 100);
   v.number("confident_reading", c.confident_reading, 0.0, 1.0);
   v.integer("min_sure_readings", c.min_sure_readings, 0, 100);
   v.number("board_min_weight", c.board_min_weight, 0.0, 100.0);

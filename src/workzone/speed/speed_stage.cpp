@@ -82,12 +82,8 @@ FrameVote frame_vote(const SpeedText& kept, float kept_confidence, const SpeedTe
   return vote;
 }
 
-ReadingPace reading_pace(SpeedReaderMode mode) {
-  return mode == SpeedReaderMode::kAsync ? ReadingPace::kLive : ReadingPace::kReplay;
-}
-
 SpeedStage::SpeedStage(std::unique_ptr<SpeedReader> reader, const SpeedConfig& config)
-    : reader_(std::move(reader)), config_(config), tracker_(config.confirm, reading_pace(reader_->mode())) {}
+    : reader_(std::move(reader)), config_(config), tracker_(config.confirm) {}
 
 SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image, ZoneState zone) {
   std::vector<SpeedCandidate> candidates = speed_candidates(p.detections, image);

@@ -43,9 +43,6 @@ struct FrameVote {
 FrameVote frame_vote(const SpeedText& kept, float kept_confidence, const SpeedText& other,
                      float other_confidence);
 
-/// How often a reader mode reads the signs: async reads them less often, so it needs fewer readings.
-ReadingPace reading_pace(SpeedReaderMode mode);
-
 class SpeedStage {
  public:
   SpeedStage(std::unique_ptr<SpeedReader> reader, const SpeedConfig& config);
