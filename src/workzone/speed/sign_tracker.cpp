@@ -15,6 +15,10 @@ double centre_distance(const cv::Rect2f& a, const cv::Rect2f& b) {
   return cv::norm(ca - cb) / std::max(1.0F, std::max(a.width, a.height));
 }
 
+// Box height from which the dark-panel test that tells a digital sign from an R2-1 is reliable: below it
+// the test flickers with the LEDs (SignTracker::source_of).
+constexpr float kPanelTestMinHeight = 30.0F;
+
 LimitSource kind_source(SignKind kind) {
   if (kind == SignKind::kMessageBoard) return LimitSource::kMessageBoard;
   if (kind == SignKind::kDigitalSign) return LimitSource::kDigitalSign;
@@ -186,7 +190,7 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     // An LED face proposed now as a digital sign, now as a board takes the kind it was seen as most often.
     t.digital_frames += obs.kind == SignKind::kDigitalSign;
     t.board_frames += obs.kind == SignKind::kMessageBoard;
-    if (obs.box.height >= 30.0F) {
+    if (obs.box.height >= kPanelTestMinHeight) {
       t.panel_frames += obs.kind == SignKind::kDigitalSign;
       t.printed_frames += obs.kind == SignKind::kR2_1 || obs.kind == SignKind::kStaticSign;
     }
@@ -324,8 +328,6 @@ void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<Sign
       p.limit_phrase |= other.limit_phrase;
       p.advisory_phrase |= other.advisory_phrase;
       p.phrase_weight += other.phrase_weight;
-      p.digital_frames += other.digital_frames;
-      p.board_frames += other.board_frames;
       p.printed_frames += other.printed_frames;
       p.panel_frames += other.panel_frames;
       p.seen_frames.insert(p.seen_frames.end(), other.seen_frames.begin(), other.seen_frames.end());

@@ -97,7 +97,7 @@ class SignTracker {
     float phrase_weight = 0.0F;  // summed confidence of the readings that said SPEED LIMIT
     int digital_frames = 0;      // observations as a digital sign / as a message board
     int board_frames = 0;
-    // Observations at least 30 px tall, where the dark-panel test is reliable: as a digital sign, and as a
+    // Observations tall enough for the dark-panel test (kPanelTestMinHeight): as a digital sign, and as a
     // printed one (R2-1 or a white sign of unknown type).
     int panel_frames = 0;
     int printed_frames = 0;
