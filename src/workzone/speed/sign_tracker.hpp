@@ -113,7 +113,8 @@ class SignTracker {
     int frames() const { return static_cast<int>(seen_frames.size()); }
   };
   void decide(std::size_t track, std::int64_t frame, std::vector<SignDecision>& out);
-  // The sign type a confirmed limit is reported with: the kind the track's sign was seen as most.
+  // The sign type a confirmed limit is reported with: the track's kind, except that a digital track whose
+  // sign looked printed in more of its boxes tall enough for the dark-panel test is a static sign.
   static LimitSource source_of(const Track& t);
   // Index of the track a new track for `box` (first seen in `frame`) continues the identity of: the nearest
   // one seen at most link_gap_frames before, within link_gate of its size.
