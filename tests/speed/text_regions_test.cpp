@@ -60,5 +60,19 @@ TEST(TextRegionTracker, DropsARegionHoldingASignFaceWithRoomToSpare) {
   }
 }
 
+// A message board's region is the board's own face: a small "sign" inside it is a false box on its lit
+// text, and the board is still followed. The same face inside a sign's region ends that region.
+TEST(TextRegionTracker, KeepsABoardRegionHoldingASmallFace) {
+  const cv::Mat frame = frame_with_block({400, 200});
+  for (const SignKind kind : {SignKind::kMessageBoard, SignKind::kStaticSign}) {
+    TextRegionTracker regions;
+    const auto r = regions.add(frame, 0, cv::Rect2f(420, 215, 80, 40), kind);
+    ASSERT_TRUE(r.has_value());
+    regions.drop_holding(
+        {cv::Rect2f(r->x + 0.6F * r->width, r->y + 0.4F * r->height, 0.15F * r->width, 0.25F * r->height)});
+    EXPECT_EQ(regions.regions().size(), kind == SignKind::kMessageBoard ? 1U : 0U);
+  }
+}
+
 }  // namespace
 }  // namespace workzone

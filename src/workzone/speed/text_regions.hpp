@@ -52,6 +52,7 @@ class TextRegionTracker {
   /// Stops following every region that holds one of `faces` (a detected or proposed sign face, at least
   /// `config.max_hold_frac` of it inside the region) with room to spare (the face covers less than half the
   /// region): the face is read and tracked on its own, and the region around it is the face plus scenery.
+  /// A message board's region is kept: it is the board's face, and a face inside it a false box on its text.
   void drop_holding(const std::vector<cv::Rect2f>& faces);
   const std::vector<TextRegion>& regions() const { return regions_; }
   /// Regions found in this frame (not coasting on a miss).
