@@ -723,6 +723,28 @@ TEST(SignTracker, SignOfUnknownTypeSeenAsABoardIsABoard) {
   EXPECT_EQ(all[0].source, LimitSource::kMessageBoard);
 }
 
+// A night R2-1 too small to read can be proposed as a dark LED panel, and its track then votes as a board;
+// once it is seen as a printed sign in most of its boxes of 30 px or more, its limit is reported as a
+// static sign's. A board seen as a board stays one (the two tests above).
+TEST(SignTracker, BoardTrackSeenAsAPrintedSignReportsAStaticSign) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  std::vector<SignDecision> all;
+  for (int f = 0; f < 8; ++f) {
+    const bool small = f < 3;
+    std::optional<SpeedText> r;
+    if (!small) r = text("SPEED LIMIT 60", SignColour::kWhite, SignKind::kStaticSign);
+    const float h = small ? 20.0F : 40.0F;
+    auto d = tracker.update(f, {{cv::Rect2f(300, 100, 0.8F * h, h),
+                                 small ? SignKind::kMessageBoard : SignKind::kStaticSign, r, 0.9F}});
+    all.insert(all.end(), d.begin(), d.end());
+  }
+  ASSERT_FALSE(all.empty());
+  EXPECT_EQ(all[0].value_mph, 60);
+  EXPECT_EQ(all[0].cls, ReadingClass::kRegulatory);
+  EXPECT_EQ(all[0].source, LimitSource::kStaticSign) << all[0].reason;
+  EXPECT_NE(all[0].reason.find("message-board vote"), std::string::npos) << all[0].reason;
+}
+
 TEST(SignTracker, BoardWithAdvisoryPhaseIsNotALimit) {
   SignTracker tracker(SpeedConfirmConfig{});
   std::vector<SignDecision> all;

@@ -193,6 +193,7 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     if (obs.box.height >= kPanelTestMinHeight) {
       t.panel_frames += obs.kind == SignKind::kDigitalSign;
       t.printed_frames += obs.kind == SignKind::kR2_1 || obs.kind == SignKind::kStaticSign;
+      t.board_face_frames += obs.kind == SignKind::kMessageBoard;
     }
     if (t.kind == SignKind::kDigitalSign && t.board_frames > t.digital_frames)
       t.kind = SignKind::kMessageBoard;
@@ -263,6 +264,11 @@ LimitSource SignTracker::source_of(const Track& t) {
   // sign was printed (20 to 15, the printed ones while small); from 30 px up the dark-panel test holds: 0 of
   // 50 R2-1 limits and all 37 digital-sign limits of those runs are then reported as what they are.
   if (t.kind == SignKind::kDigitalSign && t.panel_frames < t.printed_frames) return LimitSource::kStaticSign;
+  // Likewise a track that began on a night R2-1 still too small to read, proposed as a dark LED panel, stays
+  // a board for its vote; its limit was reported as message_board (unseen degraded seed 793: 0 board boxes
+  // of 30 px or more against 4 printed ones).
+  if (t.kind == SignKind::kMessageBoard && t.board_face_frames < t.printed_frames)
+    return LimitSource::kStaticSign;
   return kind_source(t.kind);
 }
 
@@ -330,6 +336,7 @@ void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<Sign
       p.phrase_weight += other.phrase_weight;
       p.printed_frames += other.printed_frames;
       p.panel_frames += other.panel_frames;
+      p.board_face_frames += other.board_face_frames;
       p.seen_frames.insert(p.seen_frames.end(), other.seen_frames.begin(), other.seen_frames.end());
       for (const auto& [cls, value] : other.decided) p.decided.emplace(cls, value);
     }
