@@ -1,3 +1,5 @@
+#include <utility>
+
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
@@ -99,6 +101,29 @@ TEST(LedPanels, DigitalSignInRainAtDuskIsProposedBelowItsLegend) {
       {.noise_std = 5.0, .jpeg_quality = 60, .blur_sigma = 1.0, .rain = 0.4, .night = 0.4}, 25, 70);
   ASSERT_GE(n.frames, 25);
   EXPECT_GE(n.found, 7) << n.found << " of " << n.frames << " frames";
+}
+
+bool proposed_as_board(const cv::Mat& frame, const cv::Rect2f& truth) {
+  for (const LedPanel& p : led_panel_proposals(frame))
+    if (!p.digital && box_iou(p.box, truth) >= 0.3) return true;
+  return false;
+}
+
+// At night (the speed-degraded preset's night and rain-at-dusk conditions) a board's unlit panel, the
+// trees behind it and its trailer are all dark, and the daylight search saw one component of them. The
+// panel is the darkest (V 3-12 against foliage at 20-50), and a second search below half the frame's
+// median finds it: of this board's 34 frames at 28-90 px, at night 0 -> 11, in rain at dusk 4 -> 34.
+TEST(LedPanels, BoardAtNightIsProposed) {
+  const synth::RenderConfig night{.noise_std = 7.0, .jpeg_quality = 60, .night = 0.9};
+  const synth::RenderConfig rain_at_dusk{
+      .noise_std = 5.0, .jpeg_quality = 60, .blur_sigma = 1.0, .rain = 0.4, .night = 0.4};
+  for (const auto& [render, at_least] : {std::pair{night, 8}, std::pair{rain_at_dusk, 25}}) {
+    const Clip clip = render_clip("speed-board", 11, "message_board", 40, 0, render);
+    ASSERT_FALSE(clip.sign.is_null());
+    const FrameCount n = frames_proposed(clip, 40, 28, 90, proposed_as_board);
+    ASSERT_GE(n.frames, 30);
+    EXPECT_GE(n.found, at_least) << "night " << render.night << ": " << n.found << " of " << n.frames;
+  }
 }
 
 // An R2-1 is a white SPEED LIMIT band over black numerals on white: the legend-over-panel search must not

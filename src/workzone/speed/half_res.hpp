@@ -20,6 +20,7 @@ struct HalfResHsv {
   cv::Mat white;
   static constexpr int kDaylightWhiteLevel = 150;
   int white_level = kDaylightWhiteLevel;  // the V above which `white` counts a pixel; lower in dark frames
+  int median_level = 0;                   // the frame's median V
   cv::Mat white_stats;  // connectedComponentsWithStats of `white` (8-connected); row 0 is the background
   bool empty() const { return v.empty(); }
   int rows() const { return v.rows; }
@@ -50,6 +51,7 @@ inline HalfResHsv half_res_hsv(const cv::Mat& bgr) {
   const GreyHistogram histogram(out.v);
   const int p99 = histogram.percentile(0.99);
   const int median = histogram.percentile(0.5);
+  out.median_level = median;
   out.white_level = std::clamp(median + static_cast<int>(0.45 * std::max(0, p99 - median)), 90,
                                HalfResHsv::kDaylightWhiteLevel);
   out.white = (out.v > out.white_level) & (out.s < 40);

@@ -50,38 +50,14 @@ void digital_sign_faces(const HalfResHsv& hsv, const cv::Mat& lit, const cv::Mat
   }
 }
 
-}  // namespace
-
-std::vector<LedPanel> led_panel_proposals(const cv::Mat& bgr, const LedPanelConfig& c) {
-  return led_panel_proposals(half_res_hsv(bgr), c);
-}
-
-std::vector<LedPanel> led_panel_proposals(const HalfResHsv& hsv, const LedPanelConfig& c) {
-  std::vector<LedPanel> out;
-  if (hsv.empty()) return out;
+/// Dark panels with lit dots: components of `dark` (closed over the lit text) that are mostly `panelish`
+/// (dark or lit), with some of `raw_dark` (before closing) and a few lit dots. A panel that `out` already
+/// holds is not added again.
+void dark_panels(const HalfResHsv& hsv, const cv::Mat& dark, const cv::Mat& raw_dark, const cv::Mat& panelish,
+                 const cv::Mat& lit, const LedPanelConfig& c, std::vector<LedPanel>& out) {
+  const std::size_t known_before = out.size();
   const double scale = hsv.scale;
-  const cv::Mat& v = hsv.v;
-  // Unlit panel: dark and not strongly coloured (dark foliage and shadows are green or blue-ish).
-  cv::Mat dark = (v < c.dark_level) & (hsv.s < 140);
-  // Lit dots are amber or white; red lit pixels are tail and brake lights, and a dark car with its lights on
-  // is otherwise the best "board" in most frames.
-  const cv::Mat red = ((hsv.h < 8) | (hsv.h > 165)) & (hsv.s > 110);
-  // LEDs dim with the scene in a dark frame's exposure, and more than white faces do: the lit dots of a
-  // 30-60 px digital sign are mixtures with the unlit panel, mid-greys that a dark exposure (a gamma) lowers
-  // most (V 45-100 on a generated night drive). So the lit level scales with the square of the frame's
-  // white level relative to daylight (110 -> ~40 at night). Dev night drives (3 night, 2 night+rain+blur):
-  // the square read 11 of 25 regulatory signs, the plain ratio (-> ~71) 8, a fixed 110 (with the lower
-  // white level) 5.
-  const double dim = static_cast<double>(hsv.white_level) / HalfResHsv::kDaylightWhiteLevel;
-  const int lit_level = static_cast<int>(c.lit_level * dim * dim);
-  cv::Mat lit = (v > lit_level) & ~red;
   const cv::Mat& white = hsv.white;
-  // Measured before closing: small dark text on a light face (an R2-1's legend) closes into a solid block
-  // too, but its pixels are mostly grey, not black.
-  const cv::Mat raw_dark = dark.clone();
-  // The lit text leaves holes and gaps in the panel; closing joins the panel around it.
-  cv::morphologyEx(dark, dark, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
-  const cv::Mat panelish = dark | lit;  // the panel with its lit text
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(dark, labels, stats, centroids, 8, CV_32S);
   const double min_h = c.min_height_px * scale;
@@ -130,9 +106,62 @@ std::vector<LedPanel> led_panel_proposals(const HalfResHsv& hsv, const LedPanelC
     }
     const auto s = static_cast<float>(1.0 / scale);
     p.box = cv::Rect2f(box.x * s, box.y * s, box.width * s, box.height * s);
-    out.push_back(p);
+    bool known = false;
+    for (std::size_t k = 0; k < known_before; ++k) known |= (out[k].box & p.box).area() > 0.3F * p.box.area();
+    if (!known) out.push_back(p);
   }
+}
+
+}  // namespace
+
+std::vector<LedPanel> led_panel_proposals(const cv::Mat& bgr, const LedPanelConfig& c) {
+  return led_panel_proposals(half_res_hsv(bgr), c);
+}
+
+std::vector<LedPanel> led_panel_proposals(const HalfResHsv& hsv, const LedPanelConfig& c) {
+  std::vector<LedPanel> out;
+  if (hsv.empty()) return out;
+  const cv::Mat& v = hsv.v;
+  // Unlit panel: dark and not strongly coloured (dark foliage and shadows are green or blue-ish).
+  cv::Mat dark = (v < c.dark_level) & (hsv.s < 140);
+  // Lit dots are amber or white; red lit pixels are tail and brake lights, and a dark car with its lights on
+  // is otherwise the best "board" in most frames.
+  const cv::Mat red = ((hsv.h < 8) | (hsv.h > 165)) & (hsv.s > 110);
+  // LEDs dim with the scene in a dark frame's exposure, and more than white faces do: the lit dots of a
+  // 30-60 px digital sign are mixtures with the unlit panel, mid-greys that a dark exposure (a gamma) lowers
+  // most (V 45-100 on a generated night drive). So the lit level scales with the square of the frame's
+  // white level relative to daylight (110 -> ~40 at night). Dev night drives (3 night, 2 night+rain+blur):
+  // the square read 11 of 25 regulatory signs, the plain ratio (-> ~71) 8, a fixed 110 (with the lower
+  // white level) 5.
+  const double dim = static_cast<double>(hsv.white_level) / HalfResHsv::kDaylightWhiteLevel;
+  const int lit_level = static_cast<int>(c.lit_level * dim * dim);
+  cv::Mat lit = (v > lit_level) & ~red;
+  // Measured before closing: small dark text on a light face (an R2-1's legend) closes into a solid block
+  // too, but its pixels are mostly grey, not black.
+  const cv::Mat raw_dark = dark.clone();
+  // The lit text leaves holes and gaps in the panel; closing joins the panel around it.
+  cv::morphologyEx(dark, dark, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
+  const cv::Mat panelish = dark | lit;  // the panel with its lit text
+  dark_panels(hsv, dark, raw_dark, panelish, lit, c, out);
   digital_sign_faces(hsv, lit, dark, c, out);
+  // In a dark scene the trees, grass and trailer around a board are dark too, and its panel joined them into
+  // one component (one covered most of a night frame of the degraded drives). The panel is the darkest of
+  // them: on those drives its black is V 3-12, the foliage behind it V 20-50, and the frame's median V 20-22
+  // at night, 61-64 in rain at dusk (111 by day). So in a frame whose median is below 80 the panels are
+  // searched again below half the median, their lit text and rim being anything darker than dark_level,
+  // whatever the saturation (noise at V 3 is mostly saturated). Last, so that what the other searches found
+  // keeps its box and type: run before the legend-over-panel search, this one took the panels of a digital
+  // sign in rain at dusk as boards (8 -> 6 of 33 frames proposed as a digital sign). Unseen degraded seeds:
+  // a board in rain at dusk proposed in 35 of its 40 legible frames (0 before), a night board in 15 of 39
+  // (0), darker nights' boards still in none; 5-40% more proposals on no sign; sync replays 36 -> 38 of 50.
+  if (c.dark_scene_search && hsv.median_level < 80) {
+    const cv::Mat black = v < std::min(c.dark_level, hsv.median_level / 2);
+    cv::Mat closed, any_dark;
+    cv::morphologyEx(black, closed, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
+    cv::morphologyEx(v < c.dark_level, any_dark, cv::MORPH_CLOSE,
+                     cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
+    dark_panels(hsv, closed, black, any_dark | lit, lit, c, out);
+  }
   std::sort(out.begin(), out.end(),
             [](const LedPanel& a, const LedPanel& b) { return a.box.area() > b.box.area(); });
   return out;
