@@ -153,8 +153,9 @@ std::vector<LedPanel> led_panel_proposals(const HalfResHsv& hsv, const LedPanelC
   // keeps its box and type: run before the legend-over-panel search, this one took the panels of a digital
   // sign in rain at dusk as boards (8 -> 6 of 33 frames proposed as a digital sign). Unseen degraded seeds:
   // a board in rain at dusk proposed in 35 of its 40 legible frames (0 before), a night board in 15 of 39
-  // (0), darker nights' boards still in none; 5-40% more proposals on no sign; sync replays 36 -> 38 of 50.
-  if (c.dark_scene_search && hsv.median_level < 80) {
+  // (0), darker nights' boards still in none; 5-43% more proposals on no sign; sync replays 36 -> 38 of 50.
+  constexpr int kDarkSceneMedian = 80;
+  if (hsv.median_level < kDarkSceneMedian) {
     const cv::Mat black = v < std::min(c.dark_level, hsv.median_level / 2);
     cv::Mat closed, any_dark;
     cv::morphologyEx(black, closed, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));

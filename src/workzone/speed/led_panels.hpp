@@ -36,8 +36,6 @@ struct LedPanelConfig {
   // drives (speed-digital seeds 11-13, frames with signs 25-90 px): 0.2 proposed 153 of 440 digital-sign
   // frames, 0.4 189 (1.0: 195), each hitting 1 of 67 frames of other signs.
   double max_white = 0.2;
-  // A second search in dark scenes (frame median V below 80), below half the median (led_panels.cpp).
-  bool dark_scene_search = true;
 };
 
 struct LedPanel {
