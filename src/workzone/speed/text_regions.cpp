@@ -114,7 +114,7 @@ void TextRegionTracker::drop_holding(const std::vector<cv::Rect2f>& faces) {
     // false box on its lit text. On a night board no LED-panel proposal finds (unseen degraded seed 791),
     // the cue detector's 18 x 24 px static sign on its MPH ended the board's region at frame 666, with 8
     // legible frames of its value phase left; kept, the region confirms the board's 25 at frame 670.
-    if (is_led(r.kind)) return false;
+    if (r.kind == SignKind::kMessageBoard) return false;
     return std::any_of(faces.begin(), faces.end(), [&](const cv::Rect2f& f) {
       return f.area() < 0.5F * r.box.area() &&
              (r.box & f).area() >= static_cast<float>(config_.max_hold_frac) * f.area();
