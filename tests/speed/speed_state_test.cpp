@@ -18,6 +18,14 @@ SignObservation obs(float x, SignKind kind, std::optional<SpeedText> reading = s
   return {cv::Rect2f(x, 100, 40, 50), kind, std::move(reading), conf};
 }
 
+// Parsed text has no character confidences, so no reading here is sure enough for the confident pair; the
+// rules with two agreeing readings enough, for tests whose few readings are about another rule.
+SpeedConfirmConfig two_readings() {
+  SpeedConfirmConfig c;
+  c.min_readings = 2;
+  return c;
+}
+
 /// A digital sign seen frames 0..frames-1 at x 300 + speed * f, its legend read every `every`-th frame;
 /// no decision may come of it (it stays under the 15-frame rule).
 void see_digital_sign(SignTracker& tracker, int frames, int every, const char* legend, float speed = 0.0F) {
@@ -142,7 +150,7 @@ TEST(SignTracker, SingleDigitOnADigitalSignIsNoVote) {
 
   // On a static sign a single digit votes (5 mph is a legal limit) unless a value ending in it was read at
   // least as often on the same sign: then it is that value with its first digit lost, and no vote.
-  SignTracker fixed(SpeedConfirmConfig{});
+  SignTracker fixed(two_readings());
   const std::vector<SignDecision> decided = see_static_sign_read(fixed, reads);
   ASSERT_EQ(decided.size(), 1U);
   EXPECT_EQ(decided[0].value_mph, 65);
@@ -215,7 +223,7 @@ TEST(SignTracker, ValuesWithoutAnyLegendOnASignOfUnknownTypeAreNoLimit) {
 // An R2-4a reads SPEED LIMIT 65 over MINIMUM 40: a crop of its lower half reads "40" alone. That value
 // was never read with the legend, so it is no vote against the 65 either.
 TEST(SignTracker, AValueNeverReadWithTheLegendIsNoVote) {
-  SignTracker tracker(SpeedConfirmConfig{});
+  SignTracker tracker(two_readings());
   const std::vector<SignDecision> all =
       see_static_sign_read(tracker, {"SPEED LIMIT 65", "40", "40", "40", "SPEED LIMIT 65"});
   ASSERT_EQ(all.size(), 1U);
@@ -227,12 +235,12 @@ TEST(SignTracker, AValueNeverReadWithTheLegendIsNoVote) {
 // (unseen mixed seed 735): it confirms nothing until it reads the sign again.
 TEST(SignTracker, TwoSilentReadingsHoldConfirmationUntilTheSignIsReadAgain) {
   const std::array<const char*, 5> reads = {"SPEED LIMIT 60", "SPEED LIMIT 60", "", "H", "SPEED LIMIT 60"};
-  SignTracker tracker(SpeedConfirmConfig{});
+  SignTracker tracker(two_readings());
   const std::vector<SignDecision> held = see_static_sign_read(tracker, reads);
   ASSERT_EQ(held.size(), 1U);
   EXPECT_EQ(held[0].value_mph, 60);
   EXPECT_EQ(held[0].frame, 16) << "not at frame 14, after the two silent readings";
-  SpeedConfirmConfig off;
+  SpeedConfirmConfig off = two_readings();
   off.max_silent_reads = 0;
   SignTracker unheld(off);
   const std::vector<SignDecision> at_once = see_static_sign_read(unheld, reads);
@@ -414,7 +422,7 @@ SignObservation sign_at(int f) {
 // when the sign has moved on. It counts for the track its candidate was on, whatever its box; it neither
 // counts a frame nor starts a track.
 TEST(SignTracker, ALateReadingCountsForTheTrackItsCandidateWasOn) {
-  SignTracker tracker(SpeedConfirmConfig{});
+  SignTracker tracker(two_readings());
   std::vector<int> ids;
   int sign = -1;
   for (int f = 0; f < 20; ++f) {
@@ -439,7 +447,7 @@ TEST(SignTracker, ALateReadingCountsForTheTrackItsCandidateWasOn) {
   ASSERT_EQ(all.size(), 1U);
   EXPECT_EQ(all[0].value_mph, 45);
   EXPECT_EQ(all[0].track_id, sign);
-  EXPECT_EQ(all[0].frame, 21);  // the second reading: the tracker's own min_readings is 2
+  EXPECT_EQ(all[0].frame, 21);  // the second reading
 }
 
 // The sign has left the frame when its readings arrive: the decision's sign is where and when the track

@@ -9,7 +9,9 @@ struct SpeedConfirmConfig {
   // 65 mph (a sign is legible ~30-70 frames) but let a single misread through more often.
   int min_track_frames = 15;
   double min_agreement = 0.80;
-  int min_readings = 2;  // OCR runs at ~2-5 Hz, so one sign yields a handful of readings
+  // Agreeing readings a limit needs: at 10 readings/s a legible sign yields ~10, and two early misreads alone
+  // must not confirm.
+  int min_readings = 3;
   // This many agreeing readings suffice when the value of one of them was read at least confident_reading
   // confident (its weakest character: SpeedText::value_confidence); otherwise min_readings (3) are needed.
   // A sign is legible for 1-1.5 s and many of its readings find nothing (an LED face dark in that frame, a

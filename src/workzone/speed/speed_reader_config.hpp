@@ -61,13 +61,7 @@ struct SpeedConfig {
   // any at night) as signs of unknown type (white_signs.hpp).
   bool white_signs = true;
   OcrConfig ocr;
-  // Three agreeing readings rather than the tracker's two: at 10 readings/s a legible sign yields ~10, and
-  // two early misreads alone must not confirm.
-  SpeedConfirmConfig confirm = [] {
-    SpeedConfirmConfig c;
-    c.min_readings = 3;
-    return c;
-  }();
+  SpeedConfirmConfig confirm;
 };
 
 template <typename V, typename C>
