@@ -190,11 +190,7 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     // An LED face proposed now as a digital sign, now as a board takes the kind it was seen as most often.
     t.digital_frames += obs.kind == SignKind::kDigitalSign;
     t.board_frames += obs.kind == SignKind::kMessageBoard;
-    if (obs.box.height >= kPanelTestMinHeight) {
-      t.panel_frames += obs.kind == SignKind::kDigitalSign;
-      t.printed_frames += obs.kind == SignKind::kR2_1 || obs.kind == SignKind::kStaticSign;
-      t.board_face_frames += obs.kind == SignKind::kMessageBoard;
-    }
+    if (obs.box.height >= kPanelTestMinHeight) ++t.face_frames[static_cast<std::size_t>(obs.kind)];
     if (t.kind == SignKind::kDigitalSign && t.board_frames > t.digital_frames)
       t.kind = SignKind::kMessageBoard;
     if (t.kind == SignKind::kMessageBoard && t.digital_frames > t.board_frames)
@@ -263,11 +259,12 @@ LimitSource SignTracker::source_of(const Track& t) {
   // gave them 1-9 such boxes among 20-30 printed ones. Counted over all boxes, the e2e test's clear digital
   // sign was printed (20 to 15, the printed ones while small); from 30 px up the dark-panel test holds: 0 of
   // 50 R2-1 limits and all 37 digital-sign limits of those runs are then reported as what they are.
-  if (t.kind == SignKind::kDigitalSign && t.panel_frames < t.printed_frames) return LimitSource::kStaticSign;
   // Likewise a track that began on a night R2-1 still too small to read, proposed as a dark LED panel, stays
   // a board for its vote; its limit was reported as message_board (unseen degraded seed 793: 0 board boxes
-  // of 30 px or more against 4 printed ones).
-  if (t.kind == SignKind::kMessageBoard && t.board_face_frames < t.printed_frames)
+  // of 30 px or more against 4 printed ones). So an LED track reports the printed sign it was seen as more
+  // often than as its own kind.
+  const auto seen_as = [&t](SignKind k) { return t.face_frames[static_cast<std::size_t>(k)]; };
+  if (is_led(t.kind) && seen_as(t.kind) < seen_as(SignKind::kR2_1) + seen_as(SignKind::kStaticSign))
     return LimitSource::kStaticSign;
   return kind_source(t.kind);
 }
@@ -334,9 +331,8 @@ void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<Sign
       p.limit_phrase |= other.limit_phrase;
       p.advisory_phrase |= other.advisory_phrase;
       p.phrase_weight += other.phrase_weight;
-      p.printed_frames += other.printed_frames;
-      p.panel_frames += other.panel_frames;
-      p.board_face_frames += other.board_face_frames;
+      for (std::size_t kind = 0; kind < p.face_frames.size(); ++kind)
+        p.face_frames[kind] += other.face_frames[kind];
       p.seen_frames.insert(p.seen_frames.end(), other.seen_frames.begin(), other.seen_frames.end());
       for (const auto& [cls, value] : other.decided) p.decided.emplace(cls, value);
     }

@@ -1,5 +1,6 @@
 #pragma once
 // Temporal confirmation of sign readings: one track per physical sign, a decision per track.
+#include <array>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -97,11 +98,8 @@ class SignTracker {
     float phrase_weight = 0.0F;  // summed confidence of the readings that said SPEED LIMIT
     int digital_frames = 0;      // observations as a digital sign / as a message board
     int board_frames = 0;
-    // Observations tall enough for the dark-panel test (kPanelTestMinHeight): as a digital sign, as a
-    // printed one (R2-1 or a white sign of unknown type) and as a message board.
-    int panel_frames = 0;
-    int printed_frames = 0;
-    int board_face_frames = 0;
+    // Observations tall enough for the dark-panel test (kPanelTestMinHeight), by the kind they were seen as.
+    std::array<int, kSignKinds> face_frames{};
     bool advisory_phrase = false;
     int silent_reads = 0;                 // readings since the last one with a value or SPEED LIMIT
     int empty_reads = 0;                  // readings since the last one that found any text at all

@@ -3,6 +3,7 @@
 // a legal limit: a white R2-1 (SPEED LIMIT NN, or its bare numeral when the crop is known to be an R2-1),
 // an optional WORK ZONE plaque, a digital speed-limit sign, or a message-board SPEED LIMIT phase. Yellow and
 // orange static signs are warnings, so their numbers are advisory (W13-1P) or pending (W3-5).
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -18,6 +19,8 @@ enum class SignKind {
   kDigitalSign,   // LED speed-limit sign
   kMessageBoard,  // PCMS; phases are fused over time
 };
+inline constexpr std::size_t kSignKinds = 5;
+static_assert(static_cast<std::size_t>(SignKind::kMessageBoard) + 1 == kSignKinds);
 
 /// Lit LED dots on a dark panel: flicker and banding apply, and the line readers for LED text.
 constexpr bool is_led(SignKind kind) {
