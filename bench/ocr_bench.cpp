@@ -56,6 +56,33 @@ BENCHMARK(BM_OcrRecognizeLine)
     ->Repetitions(5)
     ->ReportAggregatesOnly(true);
 
+// A short line, as an R2-1's numeral or a digital sign's panel is read: its resized width (~100 px) is padded
+// to rec_min_width, so the padding is most of what the model computes.
+void BM_OcrRecognizeNumeral(benchmark::State& state) {
+  workzone::OcrConfig config;
+  config.rec_min_width = static_cast<int>(state.range(0));
+  auto runtime = workzone::InferenceRuntime::create();
+  std::optional<workzone::Ocr> ocr;
+  if (runtime) {
+    auto loaded = workzone::Ocr::load(*runtime, config);
+    if (loaded) ocr.emplace(std::move(*loaded));
+  }
+  if (!ocr) {
+    state.SkipWithError("PP-OCR models or ONNX Runtime missing (run scripts/setup.sh)");
+    return;
+  }
+  cv::Mat numeral(70, 140, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::putText(numeral, "45", cv::Point(20, 58), cv::FONT_HERSHEY_SIMPLEX, 2.0, cv::Scalar(0, 0, 0), 5,
+              cv::LINE_AA);
+  for (auto _ : state) benchmark::DoNotOptimize(ocr->recognizer().recognize(numeral));
+}
+BENCHMARK(BM_OcrRecognizeNumeral)
+    ->Arg(320)
+    ->Arg(160)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
+
 void BM_OcrDetect960(benchmark::State& state) {
   auto& ocr = shared_ocr(static_cast<int>(state.range(0)));
   if (!ocr) {

@@ -20,9 +20,14 @@ struct OcrConfig {
   // DB boxes are shrunk text kernels; unclip distance = area * ratio / perimeter. Larger includes more
   // margin, which helps tight glyphs but merges neighbouring lines.
   double det_unclip_ratio = 1.5;
-  // Recognition input height is fixed by the model; width is dynamic, at least rec_min_width (the width
-  // PP-OCR was trained with padding to) and at most rec_max_width (longer lines are squeezed).
-  int rec_min_width = 320;
+  // Recognition input height is fixed by the model; width is dynamic, at least rec_min_width and at most
+  // rec_max_width (longer lines are squeezed). PaddleOCR pads to 320, its training width, but a sign's lines
+  // are short: a numeral is ~100 px wide at height 48, so most of a 320 px input is padding the model still
+  // computes. 160 reads a numeral in 10.3 ms instead of 21.2 (bench/ocr_bench.cpp). The shared R2-1 crops
+  // read 95/95 at 320, 240, 160 and 96 (64 ms a crop at 160, 90 at 320); sync replays of the 30 unseen
+  // drives confirm 112 of 130 signs against 111 (degraded 792's night board 40 and 793's night digital 40
+  // gained, 791's night board 25 lost), 10 signs 0.03-0.27 s sooner, none wrong.
+  int rec_min_width = 160;
   int rec_max_width = 1600;
   // Crop-scaling: crops shorter than this are upscaled (cubic) before detection, so that 10-20 px digits on
   // a distant sign reach a size the detector was trained on.
