@@ -121,6 +121,33 @@ TEST(SignTracker, DisagreementBlocksConfirmation) {
   }
 }
 
+// A digital sign whose LED panel is also proposed as a board (the panel alone, read by the board's line
+// reader): those values are no votes, as they misread far more often (a flickered 35 read "75" at 0.81).
+// Read from the sign's own crops, the same values confirm.
+std::vector<SignDecision> see_digital_sign_with_values_read_as(SignKind value_crop) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  std::vector<SignDecision> all;
+  for (int f = 0; f < 24; ++f) {
+    SignKind kind = SignKind::kDigitalSign;
+    std::optional<SpeedText> r;
+    if (f % 4 == 2) r = text("SPEED LIMIT", SignColour::kWhite, SignKind::kDigitalSign);
+    if (f % 4 == 0) {
+      kind = value_crop;
+      r = text("75", value_crop == SignKind::kMessageBoard ? SignColour::kDark : SignColour::kWhite, kind);
+    }
+    for (auto& d : tracker.update(f, {obs(300, kind, r)})) all.push_back(d);
+  }
+  return all;
+}
+
+TEST(SignTracker, ADigitalSignsPanelReadAsABoardIsNoVote) {
+  EXPECT_TRUE(see_digital_sign_with_values_read_as(SignKind::kMessageBoard).empty());
+  const std::vector<SignDecision> own = see_digital_sign_with_values_read_as(SignKind::kDigitalSign);
+  ASSERT_EQ(own.size(), 1U);
+  EXPECT_EQ(own[0].value_mph, 75);
+  EXPECT_EQ(own[0].source, LimitSource::kDigitalSign);
+}
+
 // A digital sign's panel holds two digits: "5" read off a "65" whose first digit flickered off is no vote,
 // so two partial reads do not block the three correct ones (3/5 = 60% would fail the 80% rule).
 TEST(SignTracker, SingleDigitOnADigitalSignIsNoVote) {

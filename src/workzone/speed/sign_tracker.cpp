@@ -154,7 +154,7 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     t.advisory_phrase |= r.advisory_phrase;
     if (r.value_mph)
       t.votes.push_back({*r.value_mph, r.cls, r.condition, std::max(0.05F, obs.confidence),
-                         r.value_confidence, r.limit_phrase});
+                         r.value_confidence, r.limit_phrase, obs.kind});
   };
   for (std::size_t o = 0; o < observations.size(); ++o) {
     const auto& obs = observations[o];
@@ -367,6 +367,11 @@ void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<Sign
     // flickered off, banded or cut: "25 MPH" read as "5 MPH" confirmed a wrong 5 on a generated board), and
     // as a vote it would outweigh the correct readings of a short pass.
     if (is_led(t.kind) && v.value < 10) return ReadingClass::kNone;
+    // A digital sign's LED panel proposed as a board is read by the board's line reader, without the sign's
+    // legend and the digital layout: over ten paced and sync runs of the unseen drives 5 of 25 such values
+    // were wrong, against 79 of 1326 from the sign's own crops. One was a flickered 35 read "75" at 0.81, and
+    // with two unsure 75s from the sign's crops it confirmed 75 (paced digital 745 at ocr_hz 15).
+    if (t.kind == SignKind::kDigitalSign && v.read_as == SignKind::kMessageBoard) return ReadingClass::kNone;
     if (first_digit_lost(v.value)) return ReadingClass::kNone;
     // A bare numeral counted as an R2-1's limit while the sign looked like one; on a digital sign it is
     // only a value, which the sign's SPEED LIMIT legend has to make a limit.

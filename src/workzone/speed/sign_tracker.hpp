@@ -73,8 +73,9 @@ class SignTracker {
     ReadingClass cls = ReadingClass::kNone;
     std::string condition;
     float weight = 0.0F;
-    float value_confidence = 0.0F;  // of the value's own characters (SpeedText::value_confidence)
-    bool limit_phrase = false;      // the reading itself said SPEED LIMIT (not a bare numeral)
+    float value_confidence = 0.0F;          // of the value's own characters (SpeedText::value_confidence)
+    bool limit_phrase = false;              // the reading itself said SPEED LIMIT (not a bare numeral)
+    SignKind read_as = SignKind::kUnknown;  // the kind of the crop it was read from
   };
   // Where a track's sign was in `frame`, and its image motion per frame (centre, and size as a factor): an
   // approached sign drifts outwards and grows quickly, so association compares detections with where the
