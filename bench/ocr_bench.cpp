@@ -1,5 +1,6 @@
 // OCR latency on this machine: recognition per text line and detection on a 960 px frame.
 #include <optional>
+#include <utility>
 
 #include <benchmark/benchmark.h>
 #include <opencv2/imgproc.hpp>
@@ -8,18 +9,20 @@
 
 namespace {
 
-std::optional<workzone::Ocr>& shared_ocr(int threads) {
+std::optional<workzone::Ocr>& shared_ocr(int threads,
+                                         int rec_min_width = workzone::OcrConfig{}.rec_min_width) {
   static std::optional<workzone::Ocr> ocr;  // benchmark fixtures need one loaded model across iterations
-  static int loaded_threads = 0;
-  if (!ocr || loaded_threads != threads) {
+  static std::pair<int, int> loaded{0, 0};
+  if (!ocr || loaded != std::pair{threads, rec_min_width}) {
     ocr.reset();
     auto runtime = workzone::InferenceRuntime::create();
     if (!runtime) return ocr;
     workzone::OcrConfig config;
     config.threads = threads;
-    auto loaded = workzone::Ocr::load(*runtime, config);
-    if (loaded) ocr.emplace(std::move(*loaded));
-    loaded_threads = threads;
+    config.rec_min_width = rec_min_width;
+    auto model = workzone::Ocr::load(*runtime, config);
+    if (model) ocr.emplace(std::move(*model));
+    loaded = {threads, rec_min_width};
   }
   return ocr;
 }
@@ -40,8 +43,9 @@ cv::Mat frame_image() {
   return img;
 }
 
+// A 48x320 input, as the README's timing table names it: the line is ~290 px wide at height 48.
 void BM_OcrRecognizeLine(benchmark::State& state) {
-  auto& ocr = shared_ocr(static_cast<int>(state.range(0)));
+  auto& ocr = shared_ocr(static_cast<int>(state.range(0)), 320);
   if (!ocr) {
     state.SkipWithError("PP-OCR models or ONNX Runtime missing (run scripts/setup.sh)");
     return;
@@ -59,14 +63,7 @@ BENCHMARK(BM_OcrRecognizeLine)
 // A short line, as an R2-1's numeral or a digital sign's panel is read: its resized width (~100 px) is padded
 // to rec_min_width, so the padding is most of what the model computes.
 void BM_OcrRecognizeNumeral(benchmark::State& state) {
-  workzone::OcrConfig config;
-  config.rec_min_width = static_cast<int>(state.range(0));
-  auto runtime = workzone::InferenceRuntime::create();
-  std::optional<workzone::Ocr> ocr;
-  if (runtime) {
-    auto loaded = workzone::Ocr::load(*runtime, config);
-    if (loaded) ocr.emplace(std::move(*loaded));
-  }
+  auto& ocr = shared_ocr(1, static_cast<int>(state.range(0)));
   if (!ocr) {
     state.SkipWithError("PP-OCR models or ONNX Runtime missing (run scripts/setup.sh)");
     return;
