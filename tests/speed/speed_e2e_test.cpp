@@ -206,6 +206,38 @@ TEST(SpeedEndToEnd, RealSpeedHumpPlaqueIsAdvisoryNeverALimit) {
   EXPECT_EQ(advisory.value_or(0), 20);
 }
 
+// Once an R2-1 has been read (its "30" three times while small), the detector misses it, and the LEFT LANE
+// CLOSED sign beside it, in exactly the frames a replay reads (every third): only the box predicted from the
+// R2-1's track is read then, and it confirms the value. Without it the sign is not read again.
+TEST(SpeedEndToEnd, ASignTheDetectorMissesIsReadWhereItsTrackPredictsIt) {
+  REQUIRE_MODELS();
+  Clip clip = render_clip("speed-static", 7, "r2_1", 60);
+  ASSERT_FALSE(clip.frames.empty());
+  const int value = clip.sign["value_mph"].get<int>();
+  for (std::size_t i = 30; i < clip.perception.size(); i += 3)
+    std::erase_if(clip.perception[i].detections,
+                  [](const Detection& d) { return candidate_kind(d.class_name).has_value(); });
+  SpeedConfig config;
+  config.led_panels = false;
+  config.white_signs = false;
+  config.full_frame_every = 0;
+  const auto count = [&](const StageRun& run, bool predicted) {
+    return std::count_if(run.readings.begin(), run.readings.end(), [&](const nlohmann::json& r) {
+      return r.contains("predicted") == predicted && r["value_mph"] == value;
+    });
+  };
+  const StageRun with = run_stage(clip, SpeedReaderMode::kSync, config);
+  config.predict_missed_frames = 0;
+  const StageRun without = run_stage(clip, SpeedReaderMode::kSync, config);
+  EXPECT_GE(count(with, true), 5) << "the predicted boxes read the value";
+  EXPECT_EQ(count(without, true), 0);
+  ASSERT_TRUE(with.last.speed_limit_mph.has_value());
+  EXPECT_EQ(*with.last.speed_limit_mph, value);
+  EXPECT_EQ(with.last.speed_source, "static_sign");
+  EXPECT_EQ(score(clip, with)["wrong_value"], 0);
+  EXPECT_FALSE(without.last.speed_limit_mph.has_value());
+}
+
 TEST(SpeedEndToEnd, AsyncReadingsStillInTheWorkerAreDrainedAtTheEnd) {
   REQUIRE_MODELS();
   const Clip clip = render_clip("speed-static", 5, "r2_1", 45);

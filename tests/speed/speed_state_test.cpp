@@ -740,6 +740,125 @@ TEST(SignTracker, MessageBoardPhasesVote) {
   EXPECT_EQ(all.back().source, LimitSource::kMessageBoard);
 }
 
+// A sign the proposals missed is predicted where its motion puts it: its centre moved 10 px and its size
+// grew 4% a frame.
+TEST(SignTracker, PredictsWhereAMissedSignShouldBe) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  std::vector<int> ids;
+  const auto box_at = [](int f) {
+    const float h = 50.0F * std::pow(1.04F, static_cast<float>(f));
+    return cv::Rect2f(320.0F + 10.0F * static_cast<float>(f) - h / 2, 125.0F - h / 2, h, h);
+  };
+  const SpeedText limit = text("SPEED LIMIT 45", SignColour::kWhite, SignKind::kR2_1);
+  for (int f = 0; f < 5; ++f) tracker.update(f, {{box_at(f), SignKind::kR2_1, limit, 0.9F}}, &ids);
+  const int id = ids.at(0);
+  EXPECT_TRUE(tracker.predictions(4, 5).empty()) << "seen in this frame";
+  const auto missed = tracker.predictions(6, 5);
+  ASSERT_EQ(missed.size(), 1U);
+  EXPECT_EQ(missed[0].track_id, id);
+  EXPECT_EQ(missed[0].kind, SignKind::kR2_1);
+  const cv::Rect2f expected = box_at(6);
+  EXPECT_NEAR(missed[0].box.x, expected.x, 0.5F);
+  EXPECT_NEAR(missed[0].box.y, expected.y, 0.5F);
+  EXPECT_NEAR(missed[0].box.height, expected.height, 0.5F);
+  EXPECT_EQ(tracker.predictions(9, 5).size(), 1U);
+  EXPECT_TRUE(tracker.predictions(10, 5).empty()) << "missed for longer than max_gap";
+}
+
+TEST(SignTracker, PredictsOnlyATrackThatReadItsSignAndCanStillConfirm) {
+  const SpeedText limit = text("SPEED LIMIT 45", SignColour::kWhite, SignKind::kR2_1);
+  const SpeedText nothing = text("", SignColour::kWhite, SignKind::kR2_1);
+  SignTracker young(SpeedConfirmConfig{});
+  young.update(0, {obs(300, SignKind::kR2_1, limit)});
+  young.update(1, {obs(305, SignKind::kR2_1)});
+  EXPECT_TRUE(young.predictions(2, 5).empty()) << "two boxes are no motion estimate";
+  young.update(2, {obs(310, SignKind::kR2_1)});
+  EXPECT_EQ(young.predictions(3, 5).size(), 1U);
+
+  SignTracker unread(SpeedConfirmConfig{});
+  for (int f = 0; f < 5; ++f) unread.update(f, {obs(300, SignKind::kR2_1)});
+  EXPECT_TRUE(unread.predictions(5, 5).empty()) << "nothing says it is a speed sign";
+
+  SignTracker silent(SpeedConfirmConfig{});
+  silent.update(0, {obs(300, SignKind::kR2_1, limit)});
+  silent.update(1, {obs(300, SignKind::kR2_1, nothing)});
+  silent.update(2, {obs(300, SignKind::kR2_1)});
+  EXPECT_EQ(silent.predictions(3, 5).size(), 1U) << "one reading without the sign's text";
+  silent.update(3, {obs(300, SignKind::kR2_1, nothing)});
+  EXPECT_TRUE(silent.predictions(4, 5).empty()) << "two: it confirms nothing until it reads its sign again";
+
+  SignTracker decided(two_readings());
+  bool confirmed = false;
+  for (int f = 0; f < 16; ++f) confirmed |= !decided.update(f, {obs(300, SignKind::kR2_1, limit)}).empty();
+  ASSERT_TRUE(confirmed);
+  EXPECT_TRUE(decided.predictions(17, 5).empty()) << "its value is known";
+}
+
+// A reading of the predicted box counts for its track without moving it or counting a frame.
+TEST(SignTracker, AReadingForATrackNeitherMovesItNorCountsAFrame) {
+  SignTracker tracker(two_readings());
+  std::vector<int> ids;
+  const SpeedText limit = text("SPEED LIMIT 45", SignColour::kWhite, SignKind::kR2_1);
+  for (int f = 0; f < 14; ++f) EXPECT_TRUE(tracker.update(f, {obs(300, SignKind::kR2_1)}, &ids).empty());
+  const int id = ids.at(0);
+  for (int f = 14; f < 20; ++f) {
+    SignObservation predicted = obs(300, SignKind::kR2_1, limit);
+    predicted.read_for_track = id;
+    EXPECT_TRUE(tracker.update(f, {predicted}).empty()) << "14 frames seen, 15 needed: frame " << f;
+  }
+  EXPECT_EQ(tracker.last_seen(id)->frame, 13);
+  // The detector's next box is its 15th frame: the readings of the predicted boxes confirm.
+  const auto d = tracker.update(20, {obs(300, SignKind::kR2_1)});
+  ASSERT_EQ(d.size(), 1U);
+  EXPECT_EQ(d[0].value_mph, 45);
+}
+
+// A predicted box's reading counts the frame only when it saw the sign's text; the box never moves the track.
+TEST(SignTracker, APredictedBoxCountsAFrameOnlyWhenItsReadingSawTheSign) {
+  SignTracker tracker(two_readings());
+  std::vector<int> ids;
+  for (int f = 0; f < 10; ++f) tracker.update(f, {obs(300, SignKind::kR2_1)}, &ids);
+  const int id = ids.at(0);
+  const auto predicted_box = [&](std::int64_t f, std::optional<SpeedText> reading) {
+    SignObservation o = obs(310, SignKind::kR2_1, std::move(reading));
+    o.read_for_track = id;
+    o.predicted_in = f;
+    return o;
+  };
+  for (int f = 10; f < 14; ++f) EXPECT_TRUE(tracker.update(f, {predicted_box(f, std::nullopt)}).empty());
+  EXPECT_TRUE(
+      tracker.update(14, {predicted_box(14, text("FINES DOUBLE", SignColour::kWhite, SignKind::kR2_1))})
+          .empty());
+  const SpeedText limit = text("SPEED LIMIT 45", SignColour::kWhite, SignKind::kR2_1);
+  for (int f = 15; f < 19; ++f)
+    EXPECT_TRUE(tracker.update(f, {predicted_box(f, limit)}).empty()) << "frame " << f << " is not the 15th";
+  const auto d = tracker.update(19, {predicted_box(19, limit)});
+  ASSERT_EQ(d.size(), 1U) << "10 boxes and 5 predicted boxes that read the sign";
+  EXPECT_EQ(d[0].value_mph, 45);
+  EXPECT_EQ(tracker.last_seen(id)->frame, 9);
+  EXPECT_EQ(tracker.last_seen(id)->box.x, 300.0F);
+}
+
+// Live, the reading of a predicted box arrives frames later: it counts the frame it was taken in, once.
+TEST(SignTracker, ALateReadingOfAPredictedBoxCountsItsOwnFrameOnce) {
+  SignTracker tracker(two_readings());
+  std::vector<int> ids;
+  const SpeedText limit = text("SPEED LIMIT 45", SignColour::kWhite, SignKind::kR2_1);
+  for (int f = 0; f < 14; ++f)
+    EXPECT_TRUE(tracker.update(f, {obs(300, SignKind::kR2_1, limit)}, &ids).empty());
+  const int id = ids.at(0);
+  const auto late = [&](std::int64_t predicted_in) {
+    SignObservation o = obs(300, SignKind::kR2_1, limit);
+    o.read_for_track = id;
+    o.predicted_in = predicted_in;
+    return o;
+  };
+  EXPECT_TRUE(tracker.update(18, {late(13)}).empty()) << "frame 13 was counted by its box";
+  const auto d = tracker.update(20, {late(16)});
+  ASSERT_EQ(d.size(), 1U) << "frame 16 is the 15th";
+  EXPECT_EQ(d[0].value_mph, 45);
+}
+
 // A track started by text of unknown type (the full-frame pass found the board's text) that then is seen as
 // a board votes like one.
 TEST(SignTracker, SignOfUnknownTypeSeenAsABoardIsABoard) {

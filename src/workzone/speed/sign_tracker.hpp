@@ -28,6 +28,10 @@ struct SignObservation {
   // A reading of an earlier frame's candidate (live sources: OCR runs behind the frame loop), for the track
   // that candidate was on: it counts only its reading, for that track if it still exists.
   std::optional<int> read_for_track = std::nullopt;
+  // With read_for_track: the frame in which its track's motion predicted this box, the proposals having
+  // missed the sign. Its reading counts that frame for the track when it saw the sign's text (a value or
+  // SPEED LIMIT).
+  std::optional<std::int64_t> predicted_in = std::nullopt;
 };
 
 /// A track's confirmed meaning, emitted once per track and class.
@@ -65,6 +69,16 @@ class SignTracker {
   /// since the last of them (its pixels are what they were), nor when its value is confirmed and it has not
   /// grown so since that reading. Unknown tracks are worth reading.
   bool worth_reading(int track_id, float box_height, int empty_reads, double growth) const;
+  /// Where the signs of tracks the proposals have missed for 1 to `max_gap` frames should be in `frame`, by
+  /// their motion: tracks seen in at least 3 frames (a motion estimate) that have read their sign's text (a
+  /// value or SPEED LIMIT), can still confirm (fewer than max_silent_reads readings since) and have no
+  /// decision yet.
+  struct Prediction {
+    int track_id = 0;
+    cv::Rect2f box;
+    SignKind kind = SignKind::kStaticSign;
+  };
+  std::vector<Prediction> predictions(std::int64_t frame, int max_gap) const;
   void clear() { tracks_.clear(); }
 
  private:

@@ -25,6 +25,9 @@ struct SpeedCandidate {
   // Its track's sign would read as it did last time (SignTracker::worth_reading): not read in this pass,
   // so the pass's time goes to the crops that can still tell something.
   bool skip_reading = false;
+  // Not a proposal: where this track's sign should be by its motion, the proposals having missed it
+  // (SpeedConfig::predict_missed_frames). Its reading counts for that track only; -1 for a proposal.
+  int predicted_for_track = -1;
 };
 
 /// Maps detector classes to the kind of sign the crop shows; nullopt for classes that carry no text.

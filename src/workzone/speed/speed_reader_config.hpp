@@ -60,6 +60,13 @@ struct SpeedConfig {
   // Propose white rectangles with text that no detector proposed (R2-1s 16-150 px tall: small ones by day,
   // any at night) as signs of unknown type (white_signs.hpp).
   bool white_signs = true;
+  // A tracked sign that no proposal covers in this frame is read where its motion puts it, for up to this
+  // many frames after its last box (at most two such boxes a frame; 0 = off), once its track has read the
+  // sign's text (SignTracker::predictions). Live, 44-46% of the candidate passes made while a regulatory
+  // sign was legible did not include it, and in 448 of 455 of them the cue detector had no box on the sign
+  // in that frame (paced unseen drives of stop 27). The box never moves the track; its reading counts for
+  // the track, and counts the frame when it saw the sign's text.
+  int predict_missed_frames = 5;
   OcrConfig ocr;
   SpeedConfirmConfig confirm;
 };
@@ -78,6 +85,7 @@ void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, Sp
   v.integer("led_frames", c.led_frames, 1, 16);
   v.flag("led_panels", c.led_panels);
   v.flag("white_signs", c.white_signs);
+  v.integer("predict_missed_frames", c.predict_missed_frames, 0, 30);
   v.section("ocr", [&](auto& s) { visit_fields(s, c.ocr); });
   v.section("confirm", [&](auto& s) { visit_fields(s, c.confirm); });
 }

@@ -1,5 +1,6 @@
 #include "workzone/speed/speed_stage.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "workzone/core/types.hpp"
@@ -125,6 +126,33 @@ SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image,
   for (const TextRegion* r : regions_.live(p.frame)) {
     if (!covered_by(r->box)) candidates.push_back({r->box, r->kind});
   }
+  if (config_.predict_missed_frames > 0) {
+    const cv::Rect2f bounds(0.0F, 0.0F, static_cast<float>(image.cols), static_cast<float>(image.rows));
+    // The detector's coasted box of the sign is read already: it lags, but only by a frame or two.
+    const auto proposed = [&](const cv::Rect2f& box) {
+      const cv::Point2f c(box.x + box.width / 2, box.y + box.height / 2);
+      for (const auto& d : candidates)
+        if (box_iou(d.box, box) > 0.2 || d.box.contains(c)) return true;
+      return false;
+    };
+    std::vector<SignTracker::Prediction> missed =
+        tracker_.predictions(p.frame, config_.predict_missed_frames);
+    std::stable_sort(missed.begin(), missed.end(),
+                     [](const auto& a, const auto& b) { return a.box.area() > b.box.area(); });
+    int added = 0;
+    for (const auto& m : missed) {
+      if (m.kind == SignKind::kUnknown) continue;
+      const cv::Rect2f inside = m.box & bounds;
+      // A sign leaving the frame is no longer legible, and its crop would be of the frame's edge.
+      if (added >= 2 || inside.area() < 0.8F * m.box.area() || inside.height < config_.min_candidate_px ||
+          proposed(inside))
+        continue;
+      SpeedCandidate c{inside, m.kind};
+      c.predicted_for_track = m.track_id;
+      candidates.push_back(c);
+      ++added;
+    }
+  }
   frame_ = p.frame;
   time_sec_ = p.time_sec;
   candidates_ = candidates;
@@ -177,6 +205,10 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
     if (candidates[i].box.height < 0.75 * config_.min_candidate_px) continue;
     obs_of[i] = static_cast<int>(obs.size());
     obs.push_back({candidates[i].box, candidates[i].kind, std::nullopt, 0.0F, candidates[i].coasted});
+    if (candidates[i].predicted_for_track >= 0) {
+      obs.back().read_for_track = candidates[i].predicted_for_track;
+      obs.back().predicted_in = p.frame;
+    }
   }
   const auto attach = [&](std::size_t i, const SpeedReading& r) {
     if (!obs[i].reading) {
@@ -207,6 +239,10 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
                             {"colour", to_string(r.reading.colour)},
                             {"box", box_json(r.box)}});
     if (!r.full_frame && r.frame == p.frame && r.candidate >= 0 &&
+        static_cast<std::size_t>(r.candidate) < candidates.size() &&
+        candidates[static_cast<std::size_t>(r.candidate)].predicted_for_track >= 0)
+      out.readings.back()["predicted"] = true;
+    if (!r.full_frame && r.frame == p.frame && r.candidate >= 0 &&
         static_cast<std::size_t>(r.candidate) < obs_of.size() &&
         obs_of[static_cast<std::size_t>(r.candidate)] >= 0) {
       reading_obs.back() = obs_of[static_cast<std::size_t>(r.candidate)];
@@ -221,10 +257,14 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
     // frames before went to a text region left behind by the sign, which confirmed the 70 on that box.
     if (r.frame < p.frame) {
       int track = -1;
+      bool predicted = false;  // read where its track predicted the sign in that frame
       if (const auto then = candidate_tracks_.find(r.frame); then != candidate_tracks_.end()) {
         const auto& tracked = then->second;
-        if (!r.full_frame && r.candidate >= 0 && static_cast<std::size_t>(r.candidate) < tracked.size())
+        if (!r.full_frame && r.candidate >= 0 && static_cast<std::size_t>(r.candidate) < tracked.size()) {
           track = tracked[static_cast<std::size_t>(r.candidate)].track;
+          predicted = tracked[static_cast<std::size_t>(r.candidate)].predicted;
+          if (predicted) out.readings.back()["predicted"] = true;
+        }
         double best_iou = 0.05;
         for (std::size_t c = 0; r.full_frame && c < tracked.size(); ++c) {
           const double v = box_iou(r.box, tracked[c].box);
@@ -235,6 +275,7 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
         reading_obs.back() = static_cast<int>(obs.size());
         SignObservation late{r.box, r.kind, r.reading.parsed, r.reading.confidence};
         late.read_for_track = track;
+        if (predicted) late.predicted_in = r.frame;
         obs.push_back(std::move(late));
         continue;
       }
@@ -286,7 +327,7 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
     std::vector<TrackedCandidate>& tracked = candidate_tracks_[p.frame];
     tracked.clear();
     for (std::size_t i = 0; i < candidates.size(); ++i) {
-      tracked.push_back({candidates[i].box, -1});
+      tracked.push_back({candidates[i].box, -1, candidates[i].predicted_for_track >= 0});
       if (obs_of[i] >= 0 && static_cast<std::size_t>(obs_of[i]) < ids.size())
         tracked.back().track = ids[static_cast<std::size_t>(obs_of[i])];
     }

@@ -79,6 +79,7 @@ class SpeedStage {
   struct TrackedCandidate {
     cv::Rect2f box;
     int track = -1;
+    bool predicted = false;  // SpeedCandidate::predicted_for_track
   };
   std::map<std::int64_t, std::vector<TrackedCandidate>> candidate_tracks_;
   // Live: marks the candidates whose track would read as it did (SignTracker::worth_reading).
