@@ -284,6 +284,10 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
     double best_iou = r.full_frame ? 0.05 : 0.2;
     for (std::size_t i = 0; i < obs.size(); ++i) {
       if (!r.full_frame && obs[i].kind != r.kind) continue;
+      // Text the full-frame pass found where only a predicted box is starts a region below: a proposal for
+      // the frames to come, which the predicted box is not. Taken by the predicted box instead, unseen
+      // degraded 793's night R2-1 60 lost the region that kept it in view, and was not confirmed.
+      if (r.full_frame && obs[i].predicted_in) continue;
       const double v = box_iou(r.box, obs[i].box);
       if (v > best_iou) best = static_cast<int>(i), best_iou = v;
     }
