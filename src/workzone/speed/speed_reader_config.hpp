@@ -65,7 +65,10 @@ struct SpeedConfig {
   // sign's text (SignTracker::predictions). Live, 44-46% of the candidate passes made while a regulatory
   // sign was legible did not include it, and in 448 of 455 of them the cue detector had no box on the sign
   // in that frame (paced unseen drives of stop 27). The box never moves the track; its reading counts for
-  // the track, and counts the frame when it saw the sign's text.
+  // the track, and counts the frame when it saw the sign's text. Sync replays of the 30 unseen drives: 114
+  // of 130 signs against 112 at 0, 13 confirmed sooner, 0.9% more crops, none wrong. Paced, one run each:
+  // 59% of the passes made while a sign was legible read it against 56%, and 70 of 90 signs against 73
+  // (single paced runs vary by 2-4), so live it is not shown to gain.
   int predict_missed_frames = 5;
   OcrConfig ocr;
   SpeedConfirmConfig confirm;
