@@ -88,11 +88,12 @@ SpeedStage::SpeedStage(std::unique_ptr<SpeedReader> reader, const SpeedConfig& c
 
 SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image, ZoneState zone) {
   std::vector<SpeedCandidate> candidates = speed_candidates(p.detections, image);
-  const auto covered_by = [&](const cv::Rect2f& box) {
+  // A coasted box does not cover a proposal: the sign has moved on from it, and its own proposal is its
+  // position. It does cover a predicted box: it is read already, and lags only by a frame or two.
+  const auto covered_by = [&](const cv::Rect2f& box, bool coasted_covers = false) {
     const cv::Point2f c(box.x + box.width / 2, box.y + box.height / 2);
-    // A coasted box does not cover: the sign has moved on from it, and its own proposal is its position.
     for (const auto& d : candidates)
-      if (!d.coasted && (box_iou(d.box, box) > 0.2 || d.box.contains(c))) return true;
+      if ((coasted_covers || !d.coasted) && (box_iou(d.box, box) > 0.2 || d.box.contains(c))) return true;
     return false;
   };
   // LED boards no detector proposed (dark panels with lit dots) are read as message boards.
@@ -128,13 +129,6 @@ SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image,
   }
   if (config_.predict_missed_frames > 0) {
     const cv::Rect2f bounds(0.0F, 0.0F, static_cast<float>(image.cols), static_cast<float>(image.rows));
-    // The detector's coasted box of the sign is read already: it lags, but only by a frame or two.
-    const auto proposed = [&](const cv::Rect2f& box) {
-      const cv::Point2f c(box.x + box.width / 2, box.y + box.height / 2);
-      for (const auto& d : candidates)
-        if (box_iou(d.box, box) > 0.2 || d.box.contains(c)) return true;
-      return false;
-    };
     std::vector<SignTracker::Prediction> missed =
         tracker_.predictions(p.frame, config_.predict_missed_frames);
     std::stable_sort(missed.begin(), missed.end(),
@@ -145,7 +139,7 @@ SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image,
       const cv::Rect2f inside = m.box & bounds;
       // A sign leaving the frame is no longer legible, and its crop would be of the frame's edge.
       if (added >= 2 || inside.area() < 0.8F * m.box.area() || inside.height < config_.min_candidate_px ||
-          proposed(inside))
+          covered_by(inside, /*coasted_covers=*/true))
         continue;
       SpeedCandidate c{inside, m.kind};
       c.predicted_for_track = m.track_id;
