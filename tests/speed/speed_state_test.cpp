@@ -477,9 +477,9 @@ TEST(SignTracker, ALateReadingCountsForTheTrackItsCandidateWasOn) {
   EXPECT_EQ(all[0].frame, 21);  // the second reading
 }
 
-// The sign has left the frame when its readings arrive: the decision's sign is where and when the track
-// last saw it, not where the late crops were taken.
-TEST(SignTracker, ATrackRemembersWhereAndWhenItsSignWasLastSeen) {
+// The sign has left the frame when its readings arrive: the track remembers where and when it last saw
+// the sign, and the decision is placed where and when its value was last read (the late crop's frame).
+TEST(SignTracker, ALateDecisionIsPlacedWhereItsValueWasLastRead) {
   SignTracker tracker(SpeedConfirmConfig{});
   std::vector<int> ids;
   for (int f = 0; f < 20; ++f) tracker.update(f, {sign_at(f)}, &ids);
@@ -489,14 +489,39 @@ TEST(SignTracker, ATrackRemembersWhereAndWhenItsSignWasLastSeen) {
     SignObservation late{sign_at(f - 15).box, SignKind::kR2_1,
                          text("SPEED LIMIT 45", SignColour::kWhite, SignKind::kR2_1), 0.9F};
     late.read_for_track = sign;
+    late.read_in = f - 15;
     for (auto& d : tracker.update(f, {late}, &ids)) all.push_back(d);
   }
   ASSERT_EQ(all.size(), 1U);
+  EXPECT_EQ(all[0].box_frame, all[0].frame - 15);
+  EXPECT_EQ(all[0].box, sign_at(static_cast<int>(all[0].box_frame)).box);
   const auto seen = tracker.last_seen(sign);
   ASSERT_TRUE(seen.has_value());
   EXPECT_EQ(seen->frame, 19);
   EXPECT_EQ(seen->box, sign_at(19).box);
   EXPECT_FALSE(tracker.last_seen(sign + 100).has_value());
+}
+
+// A box beside the sign continues its track after the last reading (it keeps within the centre gate) and
+// gives it its 15th frame: the decision is placed where the value was read, not on that box.
+TEST(SignTracker, ADecisionIsPlacedWhereItsValueWasReadNotOnTheTracksLatestBox) {
+  SignTracker tracker(two_readings());
+  std::vector<int> ids;
+  const SpeedText limit = text("SPEED LIMIT 45", SignColour::kWhite, SignKind::kR2_1);
+  for (int f = 0; f < 10; ++f)
+    EXPECT_TRUE(tracker.update(f, {obs(300, SignKind::kR2_1, limit)}, &ids).empty());
+  const int sign = ids.at(0);
+  std::vector<SignDecision> all;
+  for (int f = 10; f < 16; ++f) {
+    const SignObservation beside{cv::Rect2f(305.0F, 100.0F + 8.0F * static_cast<float>(f - 9), 40, 50),
+                                 SignKind::kR2_1, std::nullopt, 0.0F};
+    for (auto& d : tracker.update(f, {beside}, &ids)) all.push_back(d);
+    ASSERT_EQ(ids.at(0), sign) << "the box beside the sign continues its track in frame " << f;
+  }
+  ASSERT_EQ(all.size(), 1U);
+  EXPECT_EQ(all[0].frame, 14);
+  EXPECT_EQ(all[0].box_frame, 9);
+  EXPECT_EQ(all[0].box, obs(300, SignKind::kR2_1).box);
 }
 
 // Live sources read a few crops a second: a track whose crops read nothing gives its turn to the others
@@ -913,10 +938,12 @@ TEST(SignTracker, BoardWithAdvisoryPhaseIsNotALimit) {
 
 TEST(SpeedLimitTracker, HoldsUntilNextLimitOrZoneEnd) {
   SpeedLimitTracker s;
-  auto e = s.update(10, {{1, ReadingClass::kPending, 45, "", LimitSource::kStaticSign, 1.0, 10, "ahead"}},
-                    ZoneState::kApproaching);
+  auto e =
+      s.update(10, {{1, ReadingClass::kPending, 45, "", LimitSource::kStaticSign, 1.0, 10, "ahead", {}, 10}},
+               ZoneState::kApproaching);
   EXPECT_EQ(s.state().pending_limit_mph, 45);
-  e = s.update(20, {{2, ReadingClass::kRegulatory, 45, "", LimitSource::kStaticSign, 0.9, 20, "r2-1"}},
+  e = s.update(20,
+               {{2, ReadingClass::kRegulatory, 45, "", LimitSource::kStaticSign, 0.9, 20, "r2-1", {}, 20}},
                ZoneState::kInside);
   EXPECT_EQ(s.state().speed_limit_mph, 45);
   EXPECT_FALSE(s.state().pending_limit_mph);
@@ -924,7 +951,7 @@ TEST(SpeedLimitTracker, HoldsUntilNextLimitOrZoneEnd) {
   EXPECT_EQ(s.state().frame_confirmed, 20);
   for (int f = 21; f < 100; ++f) EXPECT_TRUE(s.update(f, {}, ZoneState::kInside).empty());
   EXPECT_EQ(s.state().speed_limit_mph, 45);
-  s.update(100, {{3, ReadingClass::kAdvisory, 35, "", LimitSource::kStaticSign, 1.0, 100, "plaque"}},
+  s.update(100, {{3, ReadingClass::kAdvisory, 35, "", LimitSource::kStaticSign, 1.0, 100, "plaque", {}, 100}},
            ZoneState::kInside);
   EXPECT_EQ(s.state().speed_limit_mph, 45) << "an advisory plaque never changes the legal limit";
   EXPECT_EQ(s.state().advisory_mph, 35);

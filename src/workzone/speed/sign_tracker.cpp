@@ -141,7 +141,7 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     taken[p.track] = true;
     match[p.obs] = &p;
   }
-  const auto record_reading = [](Track& t, const SignObservation& obs) {
+  const auto record_reading = [frame](Track& t, const SignObservation& obs) {
     if (!obs.reading) return;
     const SpeedText& r = *obs.reading;
     t.limit_phrase |= r.limit_phrase;
@@ -154,7 +154,7 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     t.advisory_phrase |= r.advisory_phrase;
     if (r.value_mph)
       t.votes.push_back({*r.value_mph, r.cls, r.condition, std::max(0.05F, obs.confidence),
-                         r.value_confidence, r.limit_phrase, obs.kind});
+                         r.value_confidence, r.limit_phrase, obs.kind, obs.box, obs.read_in.value_or(frame)});
   };
   for (std::size_t o = 0; o < observations.size(); ++o) {
     const auto& obs = observations[o];
@@ -468,7 +468,14 @@ void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<Sign
   if (it != t.decided.end() && it->second == value) return;
   for (std::size_t k : pool) tracks_[k].decided[cls] = value;
   if (pool.size() > 1) reason += " (over " + std::to_string(pool.size()) + " tracks of the sign)";
-  out.push_back({t.id, cls, value, condition[best->first], source_of(t), share, frame, reason});
+  // The latest reading of the decided value places the sign. The track's own latest box can be another
+  // object's: a paced unseen static drive (seed 744) confirmed its R2-1 70 on a track that a box 50 px
+  // below the sign had continued, and the event's box matched no sign.
+  const Vote* evidence = nullptr;
+  for (const auto& v : t.votes)
+    if (v.value == value && effective(v) == cls && (!evidence || v.frame >= evidence->frame)) evidence = &v;
+  out.push_back({t.id, cls, value, condition[best->first], source_of(t), share, frame, reason,
+                 evidence ? evidence->box : cv::Rect2f(), evidence ? evidence->frame : frame});
 }
 
 }  // namespace workzone

@@ -32,6 +32,9 @@ struct SignObservation {
   // missed the sign. Its reading counts that frame for the track when it saw the sign's text (a value or
   // SPEED LIMIT).
   std::optional<std::int64_t> predicted_in = std::nullopt;
+  // With read_for_track: the frame the reading's crop is from, where `box` is the sign's box (a late
+  // reading's own frame). Without it, the reading is of the frame it is observed in.
+  std::optional<std::int64_t> read_in = std::nullopt;
 };
 
 /// A track's confirmed meaning, emitted once per track and class.
@@ -44,6 +47,10 @@ struct SignDecision {
   double confidence = 0.0;  // agreement (static) or dominance (board)
   std::int64_t frame = 0;
   std::string reason;
+  // Where the sign was last read with this value, and in which frame: the evidence for the decision. The
+  // track's latest box can be another object's by then (a box beside the sign continued its track).
+  cv::Rect2f box;
+  std::int64_t box_frame = 0;
 };
 
 class SignTracker {
@@ -90,6 +97,8 @@ class SignTracker {
     float value_confidence = 0.0F;          // of the value's own characters (SpeedText::value_confidence)
     bool limit_phrase = false;              // the reading itself said SPEED LIMIT (not a bare numeral)
     SignKind read_as = SignKind::kUnknown;  // the kind of the crop it was read from
+    cv::Rect2f box;                         // the crop's box, in the frame the crop is from
+    std::int64_t frame = 0;
   };
   // Where a track's sign was in `frame`, and its image motion per frame (centre, and size as a factor): an
   // approached sign drifts outwards and grows quickly, so association compares detections with where the

@@ -269,6 +269,7 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
         reading_obs.back() = static_cast<int>(obs.size());
         SignObservation late{r.box, r.kind, r.reading.parsed, r.reading.confidence};
         late.read_for_track = track;
+        late.read_in = r.frame;
         if (predicted) late.predicted_in = r.frame;
         obs.push_back(std::move(late));
         continue;
@@ -353,21 +354,11 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
                           {"box", box_json(obs[i].box)}});
   }
 
-  // Where a track's sign is: its observation in this frame, else where and when the track last saw it (a
-  // live source's reading arrives up to a second after its crop, when the sign may have left the frame). A
-  // coasted box is not a sighting: the detector keeps reporting a sign for frames after it left (a paced
-  // unseen static drive confirmed its 70 five frames after the sign had gone, at the coasted box).
-  const auto track_box = [&](int track) -> std::optional<SignTracker::SeenBox> {
-    for (std::size_t i = 0; i < obs.size() && i < ids.size(); ++i)
-      if (ids[i] == track && !obs[i].read_for_track && !obs[i].coasted)
-        return SignTracker::SeenBox{obs[i].box, p.frame};
-    return tracker_.last_seen(track);
-  };
-  const auto add_box = [&](nlohmann::json& j, int track) {
-    if (const auto seen = track_box(track)) {
-      j["box"] = box_json(seen->box);
-      j["box_frame"] = seen->frame;
-    }
+  // Where the sign is: where it was last read with the decided value, and in which frame (a live source's
+  // reading arrives up to a second after its crop, when the sign may have left the frame).
+  const auto add_box = [&](nlohmann::json& j, const SignDecision& d) {
+    j["box"] = box_json(d.box);
+    j["box_frame"] = d.box_frame;
   };
   const auto write_events = [&](const std::vector<SpeedEvent>& events, const SignDecision* d) {
     for (const auto& e : events) {
@@ -386,7 +377,7 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
         j["track_id"] = d->track_id;
         j["source"] = to_string(d->source);
         j["confidence"] = std::round(d->confidence * 1000.0) / 1000.0;
-        add_box(j, d->track_id);
+        add_box(j, *d);
       }
       if (e.field == "speed_limit_mph" && e.to) ++limits_confirmed_;
       out.events.push_back(std::move(j));
@@ -406,7 +397,7 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
                         {"confidence", std::round(d.confidence * 1000.0) / 1000.0},
                         {"reason", d.reason}};
     if (!d.condition.empty()) j["condition"] = d.condition;
-    add_box(j, d.track_id);
+    add_box(j, d);
     out.events.push_back(std::move(j));
     write_events(limits_.update(p.frame, {d}, zone), &d);
   }
