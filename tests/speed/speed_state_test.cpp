@@ -765,6 +765,29 @@ TEST(SignTracker, MessageBoardPhasesVote) {
   EXPECT_EQ(all.back().source, LimitSource::kMessageBoard);
 }
 
+// A short board pass: SPEED LIMIT read six times, its value once at 0.88, under the one clean reading a
+// value needs (board_min_value_weight 0.9). Its digits read surer than its line make it that reading.
+std::vector<SignDecision> board_read_once_at(float value_confidence) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  std::vector<SignDecision> all;
+  for (int f = 0; f < 7; ++f) {
+    SpeedText r = text(f == 0 ? "35 MPH" : "SPEED LIMIT", SignColour::kDark, SignKind::kMessageBoard);
+    if (f == 0) r.value_confidence = value_confidence;
+    for (auto& d : tracker.update(f, {obs(300, SignKind::kMessageBoard, r, f == 0 ? 0.88F : 0.99F)}))
+      all.push_back(d);
+  }
+  return all;
+}
+
+TEST(SignTracker, ABoardValueWeighsWhatItsDigitsAreSureOf) {
+  const auto sure = board_read_once_at(0.97F);
+  ASSERT_EQ(sure.size(), 1U);
+  EXPECT_EQ(sure[0].value_mph, 35);
+  EXPECT_EQ(sure[0].cls, ReadingClass::kRegulatory);
+  EXPECT_EQ(sure[0].box_frame, 0) << "placed where the value was read";
+  EXPECT_TRUE(board_read_once_at(0.6F).empty()) << "unsure digits weigh the line's 0.88";
+}
+
 // A sign the proposals missed is predicted where its motion puts it: its centre moved 10 px and its size
 // grew 4% a frame.
 TEST(SignTracker, PredictsWhereAMissedSignShouldBe) {

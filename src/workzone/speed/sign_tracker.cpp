@@ -416,7 +416,11 @@ void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<Sign
   for (const auto& v : t.votes) {
     const ReadingClass cls = effective(v);
     if (cls == ReadingClass::kNone || cls == ReadingClass::kZoneCue) continue;
-    const double w = board ? static_cast<double>(v.weight) : 1.0;
+    // On a board a reading weighs what it is sure of its value: its line's confidence, or its digits' when
+    // they are surer than the line ("35 MPH" at 0.88 with its digits at 0.97 was short of the one clean
+    // reading board_min_value_weight asks, on a paced unseen board drive, seed 743, that read SPEED LIMIT
+    // six times).
+    const double w = board ? static_cast<double>(std::max(v.weight, v.value_confidence)) : 1.0;
     score[{cls, v.value}] += w;
     top_value_confidence[{cls, v.value}] = std::max(top_value_confidence[{cls, v.value}], v.value_confidence);
     condition[{cls, v.value}] = v.condition;
