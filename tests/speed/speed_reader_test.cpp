@@ -196,44 +196,6 @@ TEST(SpeedReader, AWashedOutFrameInThePoolDoesNotHideTheValue) {
   EXPECT_GE(read, frames / 2) << read << " of " << frames << " frames read after a washed-out one";
 }
 
-// A night board (generated degraded drive 791, night 0.89): its lit lines are found, but where the dots
-// merge the line reader reads them as other glyphs; text detection on the crop reads some of them. Each
-// frame is read once, from a fresh reader (no pooling), on the board's true box.
-TEST(SpeedReader, ANightBoardsLinesTheLineReaderCannotReadAreReadAsACrop) {
-  REQUIRE_MODELS();
-  const Clip clip = render_clip("speed-degraded", 791, "message_board", 40, 0,
-                                synth::speed_render_preset("speed-degraded", 791));
-  ASSERT_FALSE(clip.sign.is_null());
-  ASSERT_EQ(clip.sign["value_mph"].get<int>(), 25);
-  const std::int64_t first = clip.sign["last_frame"].get<std::int64_t>() - 39;
-  SpeedConfig config;
-  config.sync_every = 1;
-  config.full_frame_every = 0;
-  int frames = 0, read = 0;
-  for (std::size_t i = 0; i < clip.frames.size(); ++i) {
-    cv::Rect2f box;
-    for (const auto& b : clip.sign["boxes"])
-      if (b[0].get<std::int64_t>() == first + static_cast<std::int64_t>(i))
-        box = {b[1].get<float>(), b[2].get<float>(), b[3].get<float>(), b[4].get<float>()};
-    if (box.height < 30 || box.height > 60) continue;
-    ++frames;
-    auto reader = make_reader(SpeedReaderMode::kSync, config);
-    ASSERT_TRUE(reader);
-    reader->submit(0, 0.0, clip.frames[i], {{box, SignKind::kMessageBoard}});
-    for (const auto& r : reader->poll()) {
-      const auto& parsed = r.reading.parsed;
-      // A lone 5 is the 25 with its first digit dark (the tracker counts no single digit on an LED sign).
-      if (parsed.value_mph) {
-        EXPECT_TRUE(*parsed.value_mph == 25 || lost_leading_digits(*parsed.value_mph, 25)) << r.reading.text;
-      }
-      read += parsed.value_mph == 25 || parsed.limit_phrase;
-    }
-  }
-  // 23 frames of 30-60 px: the line reader alone reads 3 of them, with the crop read after it 6.
-  ASSERT_GE(frames, 20);
-  EXPECT_GE(read, 5) << read << " of " << frames << " frames read SPEED LIMIT or 25";
-}
-
 // Every frame of a clip submitted to an async reader as fast as it takes them, then drained: all readings in
 // poll order.
 std::vector<SpeedReading> read_clip_async(SpeedReader& reader, const Clip& clip) {

@@ -301,29 +301,13 @@ Result<SignReading> SpeedReader::read_candidate(SignReader& reader, cv::Mat imag
     auto lines =
         kind == SignKind::kDigitalSign ? reader.read_digital_sign(image) : reader.read_led_board(image);
     if (!lines) return tl::unexpected(lines.error());
-    const auto says_something = [](const SignReading& s) {
-      return s.parsed.value_mph || s.parsed.limit_phrase || s.parsed.advisory_phrase ||
-             s.parsed.cue != ZoneCue::kNone;
-    };
-    // A board's lit lines found but read as nothing are read again as a crop below: at night, in rain and
-    // blur the dots merge into strokes the line reader takes for other glyphs ("25 MPH" read as one CJK
-    // character), while text detection on the crop reads them.
-    std::optional<SignReading> line_reading;
-    if (*lines) {
-      if (kind == SignKind::kDigitalSign || says_something(**lines)) return std::move(**lines);
-      line_reading = std::move(**lines);
-    }
+    if (*lines) return std::move(**lines);
     // Dot-matrix glyphs are read far better as strokes: upscale, then blur by about a dot pitch. Into a
     // buffer of its own: an LED crop shares its pixels with the history the next frames are pooled from.
     const double scale = std::max(1.0, 128.0 / image.rows);
     cv::Mat strokes;
     cv::resize(image, strokes, cv::Size(), scale, scale, cv::INTER_CUBIC);
     cv::GaussianBlur(strokes, strokes, cv::Size(), std::max(1.0, strokes.rows / 70.0));
-    if (line_reading) {
-      Result<SignReading> crop = reader.read_crop(strokes, kind);
-      if (!crop || says_something(*crop)) return crop;
-      return std::move(*line_reading);
-    }
     image = strokes;
   }
   Result<SignReading> r = reader.read_crop(image, kind);
