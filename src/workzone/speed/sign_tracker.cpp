@@ -410,6 +410,10 @@ void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<Sign
   std::map<std::pair<ReadingClass, int>, float> top_value_confidence;
   std::map<std::pair<ReadingClass, int>, std::string> condition;
   std::map<std::pair<ReadingClass, int>, int> sure;  // readings at least confident_reading sure of the value
+  // The latest reading of each value places the sign if that value is decided. The track's own latest box
+  // can be another object's: a paced unseen static drive (seed 744) confirmed its R2-1 70 on a track that a
+  // box 50 px below the sign had continued, and the event's box matched no sign.
+  std::map<std::pair<ReadingClass, int>, const Vote*> latest;
   double total = 0;
   int counted = 0;
   int sure_counted = 0;
@@ -424,6 +428,8 @@ void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<Sign
     score[{cls, v.value}] += w;
     top_value_confidence[{cls, v.value}] = std::max(top_value_confidence[{cls, v.value}], v.value_confidence);
     condition[{cls, v.value}] = v.condition;
+    const Vote*& newest = latest[{cls, v.value}];
+    if (!newest || v.frame >= newest->frame) newest = &v;
     total += w;
     ++counted;
     if (v.value_confidence >= config_.confident_reading) {
@@ -472,14 +478,9 @@ void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<Sign
   if (it != t.decided.end() && it->second == value) return;
   for (std::size_t k : pool) tracks_[k].decided[cls] = value;
   if (pool.size() > 1) reason += " (over " + std::to_string(pool.size()) + " tracks of the sign)";
-  // The latest reading of the decided value places the sign. The track's own latest box can be another
-  // object's: a paced unseen static drive (seed 744) confirmed its R2-1 70 on a track that a box 50 px
-  // below the sign had continued, and the event's box matched no sign.
-  const Vote* evidence = nullptr;
-  for (const auto& v : t.votes)
-    if (v.value == value && effective(v) == cls && (!evidence || v.frame >= evidence->frame)) evidence = &v;
-  out.push_back({t.id, cls, value, condition[best->first], source_of(t), share, frame, reason,
-                 evidence ? evidence->box : cv::Rect2f(), evidence ? evidence->frame : frame});
+  const Vote& evidence = *latest[best->first];
+  out.push_back({t.id, cls, value, condition[best->first], source_of(t), share, frame, reason, evidence.box,
+                 evidence.frame});
 }
 
 }  // namespace workzone
