@@ -544,6 +544,8 @@ TEST(SignTracker, ATrackThatReadNothingIsReadAgainOnceItsSignHasGrown) {
   EXPECT_FALSE(tracker.worth_reading(sign, 40, 2, 1.25));
   EXPECT_FALSE(tracker.worth_reading(sign, 49, 2, 1.25));
   EXPECT_TRUE(tracker.worth_reading(sign, 50, 2, 1.25)) << "grown by a quarter since the last reading";
+  EXPECT_TRUE(tracker.worth_reading(sign, 32, 2, 1.25)) << "a box as much smaller is another crop";
+  EXPECT_FALSE(tracker.worth_reading(sign, 33, 2, 1.25));
   EXPECT_TRUE(tracker.worth_reading(sign, 40, 3, 1.25)) << "a third empty reading asked for";
   tracker.update(3, {at(50, text("ROAD WORK AHEAD", SignColour::kOrange, SignKind::kR2_1))}, &ids);
   EXPECT_TRUE(tracker.worth_reading(sign, 50, 2, 1.25)) << "text found: read on";

@@ -268,7 +268,12 @@ bool SignTracker::worth_reading(int track_id, float box_height, int empty_reads,
   for (const auto& t : tracks_) {
     if (t.id != track_id) continue;
     const bool grown = box_height >= growth * t.read_height;
-    if (empty_reads > 0 && t.empty_reads >= empty_reads && !grown) return false;
+    // A box as much smaller than the one that read nothing is another crop too. A sign approached does not
+    // shrink, so the box that read nothing was a loose one: live, a 206 px LED-panel proposal had continued
+    // a night R2-1's track by the centre gate and read nothing, and the sign's own 76-100 px boxes after it,
+    // which replays read as SPEED LIMIT 65, were left out as not grown since (paced unseen degraded 791).
+    const bool other_crop = grown || box_height * growth <= t.read_height;
+    if (empty_reads > 0 && t.empty_reads >= empty_reads && !other_crop) return false;
     return t.decided.empty() || grown;
   }
   return true;

@@ -72,9 +72,9 @@ class SignTracker {
   /// such track.
   std::optional<SeenBox> last_seen(int track_id) const;
   /// Whether reading a track's sign again, now that its box is `box_height` px tall, can tell anything new:
-  /// not when its last `empty_reads` readings or more found no text and the sign has not grown by `growth`
-  /// since the last of them (its pixels are what they were), nor when its value is confirmed and it has not
-  /// grown so since that reading. Unknown tracks are worth reading.
+  /// not when its last `empty_reads` readings or more found no text and its box has neither grown nor shrunk
+  /// by `growth` since the last of them (its pixels are what they were), nor when its value is confirmed and
+  /// it has not grown so since that reading. Unknown tracks are worth reading.
   bool worth_reading(int track_id, float box_height, int empty_reads, double growth) const;
   /// Where the signs of tracks the proposals have missed for 1 to `max_gap` frames should be in `frame`, by
   /// their motion: tracks seen in at least 3 frames (a motion estimate) that have read their sign's text (a

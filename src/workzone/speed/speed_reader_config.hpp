@@ -40,13 +40,13 @@ struct SpeedConfig {
   double min_candidate_px = 22.0;
   int max_candidates = 6;  // per pass, largest first: bounds the cost of a pass on busy frames
   // Live sources: a candidate whose track read no text at all on its last live_skip_after_empty_reads
-  // readings is not read again until its box has grown by live_reread_growth since (its pixels are what they
-  // were), nor is a sign whose value is confirmed. On paced dev drives (static, digital, boards, degraded,
-  // seeds 11-13) 93% of the candidate crops were of boxes on no legible speed sign, most reading nothing.
-  // This leaves out 18% of the crops on paced unseen drives (ocr_crops_skipped in summary.json): most false
-  // boxes are tracked for only 1-2 readings. A box taller than its sign can delay the sign's next reading
-  // (dev digital seed 12: a 39 px box on a 22 px sign). Replays read every candidate every sync_every-th
-  // frame as before (0 = the same live).
+  // readings is not read again until its box has grown (or shrunk) by live_reread_growth since (its pixels
+  // are what they were), nor is a sign whose value is confirmed. On paced dev drives (static, digital,
+  // boards, degraded, seeds 11-13) 93% of the candidate crops were of boxes on no legible speed sign, most
+  // reading nothing. This leaves out 18% of the crops on paced unseen drives (ocr_crops_skipped in
+  // summary.json): most false boxes are tracked for only 1-2 readings. A box taller than its sign can delay
+  // the sign's next reading (dev digital seed 12: a 39 px box on a 22 px sign). Replays read every candidate
+  // every sync_every-th frame as before (0 = the same live).
   int live_skip_after_empty_reads = 2;
   double live_reread_growth = 1.25;
   // LED boards and digital signs: this many consecutive crops are aligned and max-pooled before OCR
