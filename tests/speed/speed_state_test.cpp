@@ -1,5 +1,6 @@
 #include <array>
 #include <cmath>
+#include <functional>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -663,6 +664,34 @@ TEST(SignTracker, UnsureMisreadsDoNotOutvoteSureReadings) {
   EXPECT_TRUE(see_r2_1_read(rules, night).empty()) << "the paper's rule over all readings";
 }
 
+// The frame of the first decision on an R2-1 standing at x 300, seen in the frames `seen` accepts, read
+// SPEED LIMIT 45 on every 4th frame it is seen in; -1 for none in frames 0-39.
+int first_decision_frame(int coast_frames, const std::function<bool(int)>& seen) {
+  SpeedConfirmConfig rules;
+  rules.coast_frames = coast_frames;
+  SignTracker tracker(rules);
+  for (int f = 0; f < 40; ++f) {
+    if (!seen(f)) continue;
+    std::optional<SpeedText> r;
+    if (f % 4 == 0) r = text("SPEED LIMIT 45", SignColour::kWhite, SignKind::kR2_1);
+    if (!tracker.update(f, {obs(300, SignKind::kR2_1, r)}).empty()) return f;
+  }
+  return -1;
+}
+
+// A night R2-1 without a box in every fourth frame is still tracked through those frames: seen in 12 of
+// frames 0-14, it confirms at frame 14 like a sign seen in every frame, not at its 15th box (frame 18). A
+// gap longer than coast_frames counts one frame: seen in frames 0-7 and from 18 on, its 15th tracked frame
+// is 24. With the gap counted, it waits for its third reading (frame 20).
+TEST(SignTracker, ASignMissedForAFrameIsStillTracked) {
+  const auto every_fourth_missed = [](int f) { return f % 4 != 3; };
+  EXPECT_EQ(first_decision_frame(5, every_fourth_missed), 14);
+  EXPECT_EQ(first_decision_frame(0, every_fourth_missed), 18);
+  const auto ten_missed = [](int f) { return f < 8 || f >= 18; };
+  EXPECT_EQ(first_decision_frame(5, ten_missed), 24);
+  EXPECT_EQ(first_decision_frame(10, ten_missed), 20);
+}
+
 TEST(SignTracker, ShortSightingYieldsNoLimit) {
   SignTracker tracker(SpeedConfirmConfig{});
   for (int f = 0; f < 10; ++f)
@@ -865,7 +894,9 @@ TEST(SignTracker, AReadingForATrackNeitherMovesItNorCountsAFrame) {
 
 // A predicted box's reading counts the frame only when it saw the sign's text; the box never moves the track.
 TEST(SignTracker, APredictedBoxCountsAFrameOnlyWhenItsReadingSawTheSign) {
-  SignTracker tracker(two_readings());
+  SpeedConfirmConfig rules = two_readings();
+  rules.coast_frames = 0;  // the frames with a box only, which a predicted box is when it saw the sign
+  SignTracker tracker(rules);
   std::vector<int> ids;
   for (int f = 0; f < 10; ++f) tracker.update(f, {obs(300, SignKind::kR2_1)}, &ids);
   const int id = ids.at(0);

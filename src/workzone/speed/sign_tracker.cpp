@@ -296,6 +296,15 @@ LimitSource SignTracker::source_of(const Track& t) {
   return kind_source(t.kind);
 }
 
+int SignTracker::tracked_frames(const Track& t) const {
+  int n = t.seen_frames.empty() ? 0 : 1;
+  for (std::size_t k = 1; k < t.seen_frames.size(); ++k) {
+    const std::int64_t step = t.seen_frames[k] - t.seen_frames[k - 1];
+    n += step - 1 <= config_.coast_frames ? static_cast<int>(step) : 1;
+  }
+  return n;
+}
+
 std::optional<std::size_t> SignTracker::predecessor(const cv::Rect2f& box, std::int64_t frame) const {
   if (config_.link_gap_frames <= 0) return std::nullopt;
   std::optional<std::size_t> best;
@@ -469,10 +478,11 @@ void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<Sign
     const int sure_agreeing = sure[best->first];
     const bool sure_agree = config_.min_sure_readings > 0 && sure_agreeing >= config_.min_sure_readings &&
                             sure_agreeing >= config_.min_agreement * sure_counted;
-    accept = t.frames() >= config_.min_track_frames && enough &&
+    const int tracked = tracked_frames(t);
+    accept = tracked >= config_.min_track_frames && enough &&
              (share >= config_.min_agreement || sure_agree) &&
              (config_.max_silent_reads == 0 || t.silent_reads < config_.max_silent_reads);
-    reason = std::string(to_string(source_of(t))) + " tracked " + std::to_string(t.frames()) + " frames, " +
+    reason = std::string(to_string(source_of(t))) + " tracked " + std::to_string(tracked) + " frames, " +
              std::to_string(agreeing) + "/" + std::to_string(counted) + " readings agree";
     if (share < config_.min_agreement)
       reason += ", " + std::to_string(sure_agreeing) + "/" + std::to_string(sure_counted) + " sure ones";

@@ -135,6 +135,9 @@ class SignTracker {
     std::vector<std::int64_t> seen_frames;  // the frames the sign was seen in, ascending
     int frames() const { return static_cast<int>(seen_frames.size()); }
   };
+  // The frames a track has tracked its sign: those it was seen in, and the gaps of up to coast_frames
+  // between them.
+  int tracked_frames(const Track& t) const;
   void decide(std::size_t track, std::int64_t frame, std::vector<SignDecision>& out);
   // The sign type a confirmed limit is reported with: the track's kind, except that a digital track whose
   // sign looked printed in more of its boxes tall enough for the dark-panel test is a static sign.
