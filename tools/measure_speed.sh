@@ -3,7 +3,7 @@
 #
 #   tools/measure_speed.sh [--bin build/release/workzone] [--out out/measure_speed] \
 #                          [--seeds "501 502 503 504 505"] [--scenarios "speed-static speed-digital ..."] \
-#                          [--config FILE] [--run-args "--speed-mode sync"] [--paced]
+#                          [--config FILE] [--run-args "--speed-mode sync"] [--paced | --emulate]
 #
 # For every scenario x seed: `workzone synth` (drive.mp4 + speed_truth.json; values, layout, background and,
 # for speed-degraded, the degradation all follow from the seed), `workzone run` with the default config (or
@@ -13,6 +13,8 @@
 # --paced replays each drive like a live camera (a GStreamer pipeline ending in `appsink sync=true`, so the
 # frame loop runs at 30 fps and OCR reads on its worker at speed.ocr_hz): the live path's numbers. Paced drives
 # run one at a time, in real time (~40 s each), and need the GStreamer plugins scripts/setup.sh installs.
+# --emulate replays each drive with the live timing, inline (`--speed-mode emulate`): the live path's
+# numbers without the run-to-run noise of --paced, and drives may run side by side.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 bin="$here/build/release/bin/workzone"
@@ -31,7 +33,8 @@ while [[ $# -gt 0 ]]; do
     --config) config="$2"; shift 2 ;;
     --run-args) run_args="$2"; shift 2 ;;
     --paced) paced=1; shift ;;
-    -h|--help) sed -n 2,16p "$0"; exit 0 ;;
+    --emulate) run_args="$run_args --speed-mode emulate"; shift ;;
+    -h|--help) sed -n 2,17p "$0"; exit 0 ;;
     *) echo "measure_speed: unknown option $1" >&2; exit 2 ;;
   esac
 done

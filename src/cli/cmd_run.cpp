@@ -59,8 +59,9 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--speed-mode", args->options.speed_mode,
                   "Speed reading: auto (async for live sources, sync for files), async (OCR worker at "
                   "speed.ocr_hz, never blocks the frame loop), sync (inline every speed.sync_every frames, "
-                  "reproducible) or off")
-      ->check(CLI::IsMember({"auto", "async", "sync", "off"}))
+                  "reproducible), emulate (inline with the live timing: passes at speed.ocr_hz, readings "
+                  "late by speed.emulated_crop_ms a crop; the live path's numbers, reproducible) or off")
+      ->check(CLI::IsMember({"auto", "async", "sync", "emulate", "off"}))
       ->capture_default_str();
   cmd->add_flag("--quiet,-q", args->quiet, "No progress bar or summary line");
   cmd->add_option("--out,-o", args->options.out_dir, "Output directory")->required();

@@ -1,10 +1,12 @@
 // End to end on short generated drives: rendered frames and their detections through SpeedStage, scored
 // against the drive's speed_truth.json entry (the same JSON `workzone synth` writes) by evaluate_speed.
 // One test per path of the law-aware output: a digital LED sign, a two-phase message board, text found
-// only by the full-frame pass (tracked and read from then on), an advisory plaque, and the async worker's
-// drain at the end of input; plus one real advisory plaque from a shared dash-cam clip.
+// only by the full-frame pass (tracked and read from then on), an advisory plaque, the async worker's drain
+// at the end of input and the emulated live timing; plus one real advisory plaque from a shared dash-cam
+// clip.
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 
 #include <gtest/gtest.h>
 #include <opencv2/videoio.hpp>
@@ -256,6 +258,35 @@ TEST(SpeedEndToEnd, AsyncReadingsStillInTheWorkerAreDrainedAtTheEnd) {
   EXPECT_GT(stage.readings(), before) << "finish() hands over what the worker still had";
   EXPECT_EQ(stage.reader().stats().passes > 0, true);
   (void)tail;
+}
+
+// The live timing emulated: readings come back as late as a live worker's, so the sign is confirmed no sooner
+// than by a replay reading inline, and every run confirms it on the same frame.
+TEST(SpeedEndToEnd, EmulatedLiveTimingConfirmsNoSoonerThanSyncAndTheSameEachRun) {
+  REQUIRE_MODELS();
+  const Clip clip = render_clip("speed-static", 5, "r2_1", 45);
+  ASSERT_FALSE(clip.frames.empty());
+  const int value = clip.sign["value_mph"].get<int>();
+  const auto confirmed_at = [&](const StageRun& run) -> std::optional<std::int64_t> {
+    for (const auto& e : run.events)
+      if (e["type"] == "speed_limit" && e["field"] == "speed_limit_mph" && e["to"] == value)
+        return e["frame"].get<std::int64_t>();
+    return std::nullopt;
+  };
+  const StageRun sync = run_stage(clip, SpeedReaderMode::kSync);
+  const StageRun first = run_stage(clip, SpeedReaderMode::kEmulated);
+  const StageRun second = run_stage(clip, SpeedReaderMode::kEmulated);
+  ASSERT_TRUE(confirmed_at(sync));
+  ASSERT_TRUE(confirmed_at(first)) << "a clear sign is confirmed live too";
+  EXPECT_GE(*confirmed_at(first), *confirmed_at(sync));
+  EXPECT_EQ(first.events, second.events);
+  EXPECT_EQ(first.readings, second.readings);
+  for (const auto& r : first.readings) {
+    if (r["full_frame"].get<bool>()) continue;
+    EXPECT_GT(r["used_frame"].get<std::int64_t>(), r["frame"].get<std::int64_t>())
+        << "a candidate's reading arrives after the frame it was taken from";
+  }
+  EXPECT_EQ(score(clip, first)["wrong_value"], 0);
 }
 
 }  // namespace

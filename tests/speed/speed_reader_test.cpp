@@ -2,6 +2,8 @@
 // rendered by the synthetic drive generator.
 #include <algorithm>
 #include <filesystem>
+#include <map>
+#include <optional>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -254,6 +256,64 @@ TEST(SpeedReader, AsyncReadsTheFullFrameBesideTheCandidates) {
   EXPECT_LT(full, static_cast<std::ptrdiff_t>(all.size())) << "and the candidate passes read it too";
   EXPECT_TRUE(std::is_sorted(all.begin(), all.end(),
                              [](const SpeedReading& a, const SpeedReading& b) { return a.frame < b.frame; }));
+}
+
+// Emulated live timing, in media time: a pass starts no sooner than a period (1/ocr_hz) after the last one
+// and not before the last one is done, and its readings come back once it is done (emulated_crop_ms a crop),
+// the same in every run. Readings still in flight after the last frame come with the final poll.
+TEST(SpeedReader, EmulatedDeliversReadingsWhenTheLiveWorkerWouldHaveFinished) {
+  REQUIRE_MODELS();
+  const Clip clip = render_clip("speed-static", 3, "r2_1", 30);
+  SpeedConfig config;
+  config.ocr_hz = 10.0;
+  config.full_frame_hz = 0.0;
+  config.min_candidate_px = 16.0;
+  config.emulated_crop_ms = 70.0;
+  struct Delivery {
+    std::int64_t frame, polled_at;
+    std::optional<int> value;
+    bool operator==(const Delivery&) const = default;
+  };
+  std::vector<std::vector<Delivery>> runs;
+  for (int run = 0; run < 2; ++run) {
+    auto reader = make_reader(SpeedReaderMode::kEmulated, config);
+    ASSERT_TRUE(reader);
+    std::vector<Delivery> got;
+    for (std::size_t i = 0; i < clip.frames.size(); ++i) {
+      const auto& p = clip.perception[i];
+      for (const auto& r : reader->poll(p.time_sec))
+        got.push_back({r.frame, p.frame, r.reading.parsed.value_mph});
+      reader->submit(p.frame, p.time_sec, clip.frames[i], speed_candidates(p.detections, clip.frames[i]));
+    }
+    for (const auto& r : reader->poll()) got.push_back({r.frame, -1, r.reading.parsed.value_mph});
+    EXPECT_EQ(reader->stats().crops_read, static_cast<std::int64_t>(got.size())) << "one reading per crop";
+    runs.push_back(got);
+  }
+  EXPECT_EQ(runs[0], runs[1]) << "emulated timing is reproducible";
+  const std::vector<Delivery>& got = runs[0];
+  ASSERT_GE(got.size(), 4U);
+  std::map<std::int64_t, int> crops_of_pass;
+  for (const auto& d : got) ++crops_of_pass[d.frame];
+  std::int64_t previous = -1;
+  int previous_crops = 0;
+  for (const auto& [frame, crops] : crops_of_pass) {
+    if (previous >= 0) {
+      // 30 fps: a 100 ms period is 3 frames, and a pass of n crops at 70 ms lasts 2.1 n frames.
+      EXPECT_GE(frame - previous, std::max<std::int64_t>(3, static_cast<std::int64_t>(2.1 * previous_crops)))
+          << "pass of frame " << frame << " after the pass of frame " << previous;
+    }
+    previous = frame;
+    previous_crops = crops;
+  }
+  for (const auto& d : got) {
+    if (d.polled_at < 0) continue;
+    const int crops = crops_of_pass[d.frame];
+    EXPECT_GE(d.polled_at - d.frame, static_cast<std::int64_t>(2.1 * crops))
+        << "a reading of frame " << d.frame << " arrives once its pass of " << crops << " crops is done";
+    // The pass starts when the worker is ready, up to a frame after the frame it reads.
+    EXPECT_LE(d.polled_at - d.frame, static_cast<std::int64_t>(2.1 * crops) + 2) << "and no later";
+  }
+  EXPECT_LT(got.back().polled_at, 0) << "the pass of the last frames is delivered by the final poll";
 }
 
 TEST(SpeedStage, ThreeReadingsOrTwoWithAConfidentValueConfirm) {

@@ -161,8 +161,8 @@ Result<RunSummary> run_pipeline(const Config& requested, const RunOptions& optio
   if (options.overlay && options.input.empty()) return fail("--overlay needs the video (--input) to draw on");
   if (options.stride < 1) return fail("--stride must be >= 1");
   if (options.speed_mode != "auto" && options.speed_mode != "sync" && options.speed_mode != "async" &&
-      options.speed_mode != "off")
-    return fail("speed mode must be auto, sync, async or off, got '" + options.speed_mode + "'");
+      options.speed_mode != "emulate" && options.speed_mode != "off")
+    return fail("speed mode must be auto, sync, async, emulate or off, got '" + options.speed_mode + "'");
   if (options.out_dir.empty()) return fail("no output directory given");
   std::error_code ec;
   fs::create_directories(options.out_dir, ec);
@@ -276,18 +276,24 @@ Result<RunSummary> run_pipeline(const Config& requested, const RunOptions& optio
   } else {
     const bool live = feed.source->info().live;
     const bool async = options.speed_mode == "async" || (options.speed_mode == "auto" && live);
+    const SpeedReaderMode reader_mode = async                             ? SpeedReaderMode::kAsync
+                                        : options.speed_mode == "emulate" ? SpeedReaderMode::kEmulated
+                                                                          : SpeedReaderMode::kSync;
     auto rt = shared_runtime();
     Result<std::unique_ptr<SpeedReader>> reader =
-        rt ? SpeedReader::create(*rt, config.speed, async ? SpeedReaderMode::kAsync : SpeedReaderMode::kSync)
-           : tl::unexpected(rt.error());
+        rt ? SpeedReader::create(*rt, config.speed, reader_mode) : tl::unexpected(rt.error());
     if (!reader) {
       summary.speed_warning = "OCR unavailable: " + reader.error().message;
     } else {
       speed.emplace(std::move(*reader), config.speed);
       summary.speed_reading = true;
-      char mode[64];
+      char mode[96];
       if (async)
         std::snprintf(mode, sizeof mode, "async (%.1f Hz)", config.speed.ocr_hz);
+      else if (reader_mode == SpeedReaderMode::kEmulated)
+        std::snprintf(mode, sizeof mode, "emulated live (%.1f Hz, %.0f ms a crop, %.0f ms a full frame)",
+                      config.speed.ocr_hz, config.speed.emulated_crop_ms,
+                      config.speed.emulated_full_frame_ms);
       else
         std::snprintf(mode, sizeof mode, "sync (every %d frames)", config.speed.sync_every);
       summary.speed_mode = mode;

@@ -22,7 +22,8 @@ struct RunOptions {
   bool overlay = false;                    // write overlay.mp4
   std::optional<std::int64_t> max_frames;  // stop after this many processed frames
   // Speed reading: "auto" = a worker thread for live sources, deterministic inline reading otherwise;
-  // "sync" / "async" force one (tests; benchmarking the live path on a file); "off" disables it.
+  // "sync" / "async" force one (tests; benchmarking the live path on a file); "emulate" reads inline with the
+  // live timing (SpeedReaderMode::kEmulated: the live path measured reproducibly); "off" disables it.
   std::string speed_mode = "auto";
 };
 

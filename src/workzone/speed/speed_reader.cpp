@@ -105,7 +105,7 @@ Result<std::unique_ptr<SpeedReader>> SpeedReader::create(std::shared_ptr<Inferen
                                                          const SpeedConfig& config, SpeedReaderMode mode) {
   // Async: one worker reads candidates and one the full frame, each with its own models, so a 170 ms
   // full-frame pass never delays the candidates' readings.
-  const int workers = mode == SpeedReaderMode::kSync ? 1 : (config.full_frame_hz > 0.0 ? 2 : 1);
+  const int workers = mode != SpeedReaderMode::kAsync ? 1 : (config.full_frame_hz > 0.0 ? 2 : 1);
   std::vector<std::unique_ptr<Ocr>> ocrs;
   for (int i = 0; i < workers; ++i) {
     auto ocr = Ocr::load(runtime, config.ocr);
@@ -119,7 +119,7 @@ Result<std::unique_ptr<SpeedReader>> SpeedReader::create(std::shared_ptr<Inferen
 SpeedReader::SpeedReader(const SpeedConfig& config, SpeedReaderMode mode,
                          std::vector<std::unique_ptr<Ocr>> ocrs)
     : config_(config), mode_(mode) {
-  if (mode_ == SpeedReaderMode::kSync) {
+  if (mode_ != SpeedReaderMode::kAsync) {
     ocr_ = std::move(ocrs.front());
     reader_ = std::make_unique<SignReader>(*ocr_, config_.ocr);
     return;
@@ -225,6 +225,16 @@ void SpeedReader::submit(std::int64_t frame, double time_sec, const cv::Mat& nat
   if (mode_ == SpeedReaderMode::kSync) {
     candidates_due = k % config_.sync_every == 0;
     full_due = config_.full_frame_every > 0 && k % config_.full_frame_every == 0;
+  } else if (mode_ == SpeedReaderMode::kEmulated) {
+    if (emulated_last_time_ > -std::numeric_limits<double>::infinity())
+      emulated_frame_interval_ = time_sec - emulated_last_time_;
+    emulated_last_time_ = time_sec;
+    // A live worker that gets ready reads the freshest frame it was given: this one if the next comes later.
+    const auto due = [&](const EmulatedWorker& w) {
+      return time_sec + emulated_frame_interval_ > w.ready + 1e-6;
+    };
+    candidates_due = due(emulated_candidates_);
+    full_due = config_.full_frame_hz > 0.0 && due(emulated_full_);
   } else if (config_.full_frame_hz > 0.0) {
     const double now =
         std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -275,6 +285,10 @@ void SpeedReader::submit(std::int64_t frame, double time_sec, const cv::Mat& nat
     run_job(job, *reader_, ready_, sync_stats_);
     return;
   }
+  if (mode_ == SpeedReaderMode::kEmulated) {
+    submit_emulated(job, time_sec);
+    return;
+  }
   // A job still waiting for its worker is replaced: the fresher frame is the one worth reading.
   const auto post = [](Worker& w, Job posted) {
     {
@@ -294,6 +308,36 @@ void SpeedReader::submit(std::int64_t frame, double time_sec, const cv::Mat& nat
     post(*full_worker_, std::move(full));
   }
   if (!job.items.empty()) post(*candidate_worker_, std::move(job));
+}
+
+void SpeedReader::submit_emulated(Job& job, double time_sec) {
+  // A pass starts once its worker is ready, ends after the time its work is charged, and the worker starts
+  // no new pass within a period of the last start, as SpeedReader::start_worker's loop.
+  const auto run = [&](EmulatedWorker& w, Job& pass, double hz, auto cost_of) {
+    const double start = std::max(time_sec, w.ready);
+    const SpeedReaderStats before = sync_stats_;
+    std::vector<SpeedReading> out;
+    run_job(pass, *reader_, out, sync_stats_);
+    const double done = start + cost_of(before);
+    w.ready = std::max(done, start + 1.0 / hz);
+    for (auto& r : out) in_flight_.emplace_back(done, std::move(r));
+  };
+  // As live, the full frame is read by a worker of its own, so its pass never delays the candidates'.
+  if (!job.full_frame.empty()) {
+    Job full;
+    full.frame = job.frame;
+    full.time_sec = job.time_sec;
+    full.full_frame = std::move(job.full_frame);
+    full.full_frame_index = job.full_frame_index;
+    full.full_frame_time = job.full_frame_time;
+    run(emulated_full_, full, config_.full_frame_hz,
+        [&](const SpeedReaderStats&) { return config_.emulated_full_frame_ms / 1000.0; });
+  }
+  if (job.items.empty()) return;
+  run(emulated_candidates_, job, config_.ocr_hz, [&](const SpeedReaderStats& before) {
+    return static_cast<double>(sync_stats_.crops_read - before.crops_read) * config_.emulated_crop_ms /
+           1000.0;
+  });
 }
 
 Result<SignReading> SpeedReader::read_candidate(SignReader& reader, cv::Mat image, SignKind kind) {
@@ -395,11 +439,17 @@ void SpeedReader::run_job(Job& job, SignReader& reader, std::vector<SpeedReading
   stats.ocr_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-std::vector<SpeedReading> SpeedReader::poll() {
+std::vector<SpeedReading> SpeedReader::poll(double now_sec) {
   std::vector<SpeedReading> out;
   if (mode_ == SpeedReaderMode::kSync) {
     out.swap(ready_);
     return out;
+  }
+  if (mode_ == SpeedReaderMode::kEmulated) {
+    const auto finished = std::stable_partition(in_flight_.begin(), in_flight_.end(),
+                                                [&](const auto& r) { return r.first <= now_sec; });
+    for (auto it = in_flight_.begin(); it != finished; ++it) out.push_back(std::move(it->second));
+    in_flight_.erase(in_flight_.begin(), finished);
   }
   for (Worker* w : {candidate_worker_.get(), full_worker_.get()}) {
     if (!w) continue;

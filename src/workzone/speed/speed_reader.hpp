@@ -1,10 +1,13 @@
 #pragma once
 // The speed-reading stage: OCR on sign candidates (and now and then on the whole frame), decoupled from the
 // per-frame loop. Live sources use a worker thread with a one-slot mailbox, so the loop never waits for
-// OCR; replay and offline runs read inline on every k-th frame, so their results are reproducible.
+// OCR; replay and offline runs read inline on every k-th frame, so their results are reproducible. The
+// emulated mode reads inline too, but with the live timing, to measure the live path reproducibly.
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -53,6 +56,10 @@ struct SpeedReading {
 enum class SpeedReaderMode {
   kSync,   // inline on every sync_every-th submitted frame: deterministic
   kAsync,  // worker thread at ocr_hz on the freshest candidates: never blocks the caller
+  // Inline, deterministic, with the live timing in media time: a pass starts at ocr_hz once the previous
+  // one is done, costs emulated_crop_ms a crop (the full frame: its own worker, at full_frame_hz, costing
+  // emulated_full_frame_ms), and its readings come back when it would have finished.
+  kEmulated,
 };
 
 struct SpeedReaderStats {
@@ -94,8 +101,9 @@ class SpeedReader {
   /// waiting for the worker is replaced. Sync: reads inline when this frame is due.
   void submit(std::int64_t frame, double time_sec, const cv::Mat& native_frame,
               const std::vector<SpeedCandidate>& candidates);
-  /// Readings finished since the last poll, oldest first.
-  std::vector<SpeedReading> poll();
+  /// Readings finished since the last poll, oldest first. Emulated: those finished by `now_sec` (media time;
+  /// the default, after the last frame, takes all).
+  std::vector<SpeedReading> poll(double now_sec = std::numeric_limits<double>::infinity());
   /// Async: waits until the worker is idle and the mailbox is empty (end of a finite input), so the last
   /// readings are not lost. Sync: no-op.
   void drain();
@@ -129,9 +137,19 @@ class SpeedReader {
   // Async only: candidates at ocr_hz, and the full frame at full_frame_hz (none when it is 0).
   std::unique_ptr<Worker> candidate_worker_;
   std::unique_ptr<Worker> full_worker_;
-  // Sync-mode state (caller thread only).
+  // Sync and emulated state (caller thread only).
   std::vector<SpeedReading> ready_;
   SpeedReaderStats sync_stats_;
+  // Emulated: when each emulated worker may start its next pass (media seconds: free, and a period after
+  // its last start), the readings not finished yet with the time they will be, and the frame rate seen.
+  struct EmulatedWorker {
+    double ready = -std::numeric_limits<double>::infinity();
+  };
+  EmulatedWorker emulated_candidates_, emulated_full_;
+  std::vector<std::pair<double, SpeedReading>> in_flight_;
+  double emulated_last_time_ = -std::numeric_limits<double>::infinity();
+  double emulated_frame_interval_ = 0.0;
+  void submit_emulated(Job& job, double time_sec);
 };
 
 }  // namespace workzone

@@ -34,6 +34,15 @@ struct SpeedConfig {
   // frame (30 fps / 3 = 10 readings per second of media) and the full frame every full_frame_every-th.
   int sync_every = 3;
   int full_frame_every = 10;  // 0 = never; 10 = 3 times per second of 30 fps media
+  // `--speed-mode emulate` replays a file with the live timing (passes at ocr_hz and full_frame_hz, each
+  // reading delivered when the worker would have finished it), reading inline so the result does not depend
+  // on the machine's load: live A/B comparisons without the 2-4 signs that single paced runs vary by. A pass
+  // is charged this much per crop read and per full-frame pass: the means of two paced runs of the unseen
+  // degraded drives 791-800 on this 2-core machine (stop 30: 31-53 ms a crop, 208-277 ms a full frame). For
+  // another machine, take them from a paced run's summary.json: (ocr_seconds - ocr_full_frame_seconds) /
+  // ocr_crops_read and ocr_full_frame_seconds / ocr_full_frame_passes.
+  double emulated_crop_ms = 40.0;
+  double emulated_full_frame_ms = 240.0;
   // Candidates whose box is shorter than this (native pixels) are not read: below ~22 px the numeral of an
   // R2-1 is under 9 px tall and misreads (30 -> 50) arrive early enough to confirm a wrong value (measured
   // on generated drives at 16 px: one wrong limit in 8 signs).
@@ -81,6 +90,8 @@ void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, Sp
   v.number("full_frame_hz", c.full_frame_hz, 0.0, 10.0);
   v.integer("sync_every", c.sync_every, 1, 1000);
   v.integer("full_frame_every", c.full_frame_every, 0, 100000);
+  v.number("emulated_crop_ms", c.emulated_crop_ms, 0.1, 10000.0);
+  v.number("emulated_full_frame_ms", c.emulated_full_frame_ms, 0.1, 10000.0);
   v.number("min_candidate_px", c.min_candidate_px, 0.0, 1000.0);
   v.integer("max_candidates", c.max_candidates, 1, 64);
   v.integer("live_skip_after_empty_reads", c.live_skip_after_empty_reads, 0, 100);

@@ -152,11 +152,11 @@ SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image,
   candidates_ = candidates;
   if (reader_->mode() == SpeedReaderMode::kSync || config_.live_skip_after_empty_reads == 0) {
     reader_->submit(p.frame, p.time_sec, image, candidates);
-    return consume(candidates, reader_->poll(), zone, image);
+    return consume(candidates, reader_->poll(p.time_sec), zone, image);
   }
   // Live: the readings that arrived first, so the candidates' tracks, and what they read, are known when the
   // next pass is chosen (a live reading is of an earlier frame anyway).
-  SpeedStepOutput out = consume(candidates, reader_->poll(), zone, image);
+  SpeedStepOutput out = consume(candidates, reader_->poll(p.time_sec), zone, image);
   skip_unchanged(candidates, candidate_tracks_[p.frame]);
   reader_->submit(p.frame, p.time_sec, image, candidates);
   return out;
