@@ -126,6 +126,28 @@ TEST(LedPanels, BoardAtNightIsProposed) {
   }
 }
 
+// The trailer under a night board, its posts and the dark scenery around it are as black as its panel, and
+// closed over the lit text they were one component: the board was proposed 2-3 times as tall as it was,
+// and read lines that were not its own. Its box is cut to the rows and columns that are mostly black: of
+// this board's 34 frames at 28-90 px, proposed at IoU 0.6 with its face at night in 0 -> 16, in rain at
+// dusk (where the daylight search finds it) in 32 either way.
+TEST(LedPanels, BoardAtNightIsProposedAtItsOwnSize) {
+  const synth::RenderConfig night{.noise_std = 7.0, .jpeg_quality = 60, .night = 0.9};
+  const synth::RenderConfig rain_at_dusk{
+      .noise_std = 5.0, .jpeg_quality = 60, .blur_sigma = 1.0, .rain = 0.4, .night = 0.4};
+  for (const auto& [render, at_least] : {std::pair{night, 14}, std::pair{rain_at_dusk, 30}}) {
+    const Clip clip = render_clip("speed-board", 11, "message_board", 40, 0, render);
+    ASSERT_FALSE(clip.sign.is_null());
+    const FrameCount n = frames_proposed(clip, 40, 28, 90, [](const cv::Mat& frame, const cv::Rect2f& truth) {
+      for (const LedPanel& p : led_panel_proposals(frame))
+        if (!p.digital && box_iou(p.box, truth) >= 0.6) return true;
+      return false;
+    });
+    ASSERT_GE(n.frames, 30);
+    EXPECT_GE(n.found, at_least) << "night " << render.night << ": " << n.found << " of " << n.frames;
+  }
+}
+
 // An R2-1 is a white SPEED LIMIT band over black numerals on white: the legend-over-panel search must not
 // take its numerals for an LED panel (the sign would then need an LED reading to give its limit).
 TEST(LedPanels, StaticSpeedLimitSignIsNoDigitalSign) {
