@@ -103,21 +103,27 @@ TEST(LedPanels, DigitalSignInRainAtDuskIsProposedBelowItsLegend) {
   EXPECT_GE(n.found, 7) << n.found << " of " << n.frames << " frames";
 }
 
-bool proposed_as_board(const cv::Mat& frame, const cv::Rect2f& truth) {
+bool board_proposed_at_iou(const cv::Mat& frame, const cv::Rect2f& truth, double min_iou) {
   for (const LedPanel& p : led_panel_proposals(frame))
-    if (!p.digital && box_iou(p.box, truth) >= 0.3) return true;
+    if (!p.digital && box_iou(p.box, truth) >= min_iou) return true;
   return false;
 }
+
+bool proposed_as_board(const cv::Mat& frame, const cv::Rect2f& truth) {
+  return board_proposed_at_iou(frame, truth, 0.3);
+}
+
+// The speed-degraded preset's night and rain-at-dusk conditions.
+const synth::RenderConfig kNight{.noise_std = 7.0, .jpeg_quality = 60, .night = 0.9};
+const synth::RenderConfig kRainAtDusk{
+    .noise_std = 5.0, .jpeg_quality = 60, .blur_sigma = 1.0, .rain = 0.4, .night = 0.4};
 
 // At night (the speed-degraded preset's night and rain-at-dusk conditions) a board's unlit panel, the
 // trees behind it and its trailer are all dark, and the daylight search saw one component of them. The
 // panel is the darkest (V 3-12 against foliage at 20-50), and a second search below half the frame's
 // median finds it: of this board's 34 frames at 28-90 px, at night 0 -> 11, in rain at dusk 4 -> 34.
 TEST(LedPanels, BoardAtNightIsProposed) {
-  const synth::RenderConfig night{.noise_std = 7.0, .jpeg_quality = 60, .night = 0.9};
-  const synth::RenderConfig rain_at_dusk{
-      .noise_std = 5.0, .jpeg_quality = 60, .blur_sigma = 1.0, .rain = 0.4, .night = 0.4};
-  for (const auto& [render, at_least] : {std::pair{night, 8}, std::pair{rain_at_dusk, 25}}) {
+  for (const auto& [render, at_least] : {std::pair{kNight, 8}, std::pair{kRainAtDusk, 25}}) {
     const Clip clip = render_clip("speed-board", 11, "message_board", 40, 0, render);
     ASSERT_FALSE(clip.sign.is_null());
     const FrameCount n = frames_proposed(clip, 40, 28, 90, proposed_as_board);
@@ -132,16 +138,11 @@ TEST(LedPanels, BoardAtNightIsProposed) {
 // this board's 34 frames at 28-90 px, proposed at IoU 0.6 with its face at night in 0 -> 16, in rain at
 // dusk (where the daylight search finds it) in 32 either way.
 TEST(LedPanels, BoardAtNightIsProposedAtItsOwnSize) {
-  const synth::RenderConfig night{.noise_std = 7.0, .jpeg_quality = 60, .night = 0.9};
-  const synth::RenderConfig rain_at_dusk{
-      .noise_std = 5.0, .jpeg_quality = 60, .blur_sigma = 1.0, .rain = 0.4, .night = 0.4};
-  for (const auto& [render, at_least] : {std::pair{night, 14}, std::pair{rain_at_dusk, 30}}) {
+  for (const auto& [render, at_least] : {std::pair{kNight, 14}, std::pair{kRainAtDusk, 30}}) {
     const Clip clip = render_clip("speed-board", 11, "message_board", 40, 0, render);
     ASSERT_FALSE(clip.sign.is_null());
     const FrameCount n = frames_proposed(clip, 40, 28, 90, [](const cv::Mat& frame, const cv::Rect2f& truth) {
-      for (const LedPanel& p : led_panel_proposals(frame))
-        if (!p.digital && box_iou(p.box, truth) >= 0.6) return true;
-      return false;
+      return board_proposed_at_iou(frame, truth, 0.6);
     });
     ASSERT_GE(n.frames, 30);
     EXPECT_GE(n.found, at_least) << "night " << render.night << ": " << n.found << " of " << n.frames;
