@@ -1,3 +1,4 @@
+#include <iostream>
 #include <memory>
 #include <optional>
 #include <random>
@@ -11,6 +12,7 @@
 #include "workzone/speed/led_reconstruct.hpp"
 #include "workzone/speed/ocr.hpp"
 #include "workzone/speed/sign_reader.hpp"
+#include "workzone/speed/speed_config.hpp"
 
 namespace workzone {
 namespace {
@@ -196,13 +198,16 @@ TEST(Led, ReconstructionComparison) {
 
 struct DigitalReads {
   int frames = 0, legends = 0, values = 0, wrong = 0;
+  int sure_wrong = 0;  // wrong values as sure as a reading must be to confirm a limit
 };
 
 /// Single-frame read_digital_sign of the second digital sign of generated drive `seed`, on the crop a
-/// proposal gives (the face with a margin), in the frames where the sign is [min_h, max_h] px tall.
-DigitalReads read_digital_frames(std::uint32_t seed, float min_h, float max_h) {
+/// proposal gives (the face with a margin, `below` of its height under it), in the frames where the sign is
+/// [min_h, max_h] px tall.
+DigitalReads read_digital_frames(std::uint32_t seed, float min_h, float max_h,
+                                 const synth::RenderConfig& render = {}, float below = 0.05F) {
   DigitalReads n;
-  const Clip clip = render_clip("speed-digital", seed, "digital_sign", 40, 1);
+  const Clip clip = render_clip("speed-digital", seed, "digital_sign", 40, 1, render);
   EXPECT_FALSE(clip.sign.is_null());
   auto models = load_models();
   EXPECT_TRUE(models.ocr) << models.error;
@@ -217,9 +222,9 @@ DigitalReads read_digital_frames(std::uint32_t seed, float min_h, float max_h) {
     if (k < 0 || k >= static_cast<std::int64_t>(clip.frames.size()) || t.height < min_h || t.height > max_h)
       continue;
     const cv::Mat& frame = clip.frames[static_cast<std::size_t>(k)];
-    const cv::Rect crop =
-        cv::Rect(cv::Rect2f(t.x - 0.1F * t.width, t.y - 0.05F * t.height, 1.2F * t.width, 1.1F * t.height)) &
-        cv::Rect(0, 0, frame.cols, frame.rows);
+    const cv::Rect crop = cv::Rect(cv::Rect2f(t.x - 0.1F * t.width, t.y - 0.05F * t.height, 1.2F * t.width,
+                                              (1.05F + below) * t.height)) &
+                          cv::Rect(0, 0, frame.cols, frame.rows);
     if (static_cast<float>(crop.height) < 0.9F * t.height) continue;  // leaving the frame
     ++n.frames;
     auto r = reader.read_digital_sign(frame(crop));
@@ -230,7 +235,7 @@ DigitalReads read_digital_frames(std::uint32_t seed, float min_h, float max_h) {
     if (p.value_mph && *p.value_mph == value)
       ++n.values;
     else if (p.value_mph && *p.value_mph >= 10)
-      ++n.wrong;
+      ++n.wrong, n.sure_wrong += p.value_confidence >= SpeedConfirmConfig{}.confident_reading;
   }
   return n;
 }
@@ -255,6 +260,25 @@ TEST(Led, LargeDigitalSignLegendIsRead) {
   ASSERT_GE(n.frames, 3);
   EXPECT_GE(n.legends, n.frames - 1) << n.legends << " legends in " << n.frames << " frames";
   EXPECT_EQ(n.wrong, 0);
+}
+
+// At night the face is grey and the legend's strokes fill half a row with dark, like the panel; the post
+// and grass below are as dark as the panel too, and a proposal's box often reaches over them (unseen night
+// drive 800: 30 px below a sign 139 px tall). Both once joined the panel, and no layout was found.
+TEST(Led, DigitalSignAtNightWithItsPostInTheCropIsRead) {
+  REQUIRE_MODELS();
+  const synth::RenderConfig night{.noise_std = 7.0, .jpeg_quality = 60, .night = 0.9};
+  for (const std::uint32_t seed : {11U, 13U}) {
+    const DigitalReads n = read_digital_frames(seed, 60, 150, night, 0.2F);
+    std::cout << "seed " << seed << ": " << n.frames << " frames, " << n.legends << " legends, " << n.values
+              << " values, " << n.wrong << " wrong (" << n.sure_wrong << " sure)\n";
+    ASSERT_GE(n.frames, 8);
+    EXPECT_GE(n.values, n.frames / 2)
+        << "seed " << seed << ": " << n.values << " correct values in " << n.frames;
+    // Seed 13 reads one "75" at value confidence 0.13: a vote no limit can be confirmed on alone.
+    EXPECT_LE(n.wrong, 1);
+    EXPECT_EQ(n.sure_wrong, 0);
+  }
 }
 
 }  // namespace

@@ -86,25 +86,45 @@ std::optional<DigitalSignLayout> digital_sign_layout(const cv::Mat& bgr) {
   cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
   const int x0 = bgr.cols / 4, x1 = bgr.cols - bgr.cols / 4;
   if (x1 - x0 < 2 || bgr.rows < 8) return std::nullopt;
+  // At night the face is grey, not white (95th percentile of V over unsaturated pixels 158-162 on generated
+  // night signs, 238-249 by day), and two rules below change with it.
+  cv::Mat hsv_planes[3];
+  cv::split(hsv, hsv_planes);
+  const bool dim_face = GreyHistogram(hsv_planes[2], hsv_planes[1] < 70).percentile(0.95) < 190;
   enum class Row { kBlank, kText, kPanel };
   std::vector<Row> row(static_cast<std::size_t>(bgr.rows));
   for (int y = 0; y < bgr.rows; ++y) {
     const auto* p = hsv.ptr<cv::Vec3b>(y);
-    int white = 0, led = 0;
+    int white = 0, led = 0, grey = 0, saturated = 0;
     for (int x = x0; x < x1; ++x) {
       white += p[x][2] > 140 && p[x][1] < 70;
       led += p[x][2] < 70 || p[x][1] >= 100;
+      grey += p[x][2] >= 70 && p[x][1] < 70;
+      saturated += p[x][1] >= 100;
     }
-    const double w = static_cast<double>(white) / (x1 - x0), l = static_cast<double>(led) / (x1 - x0);
+    const double n = x1 - x0;
+    const double w = white / n, l = led / n;
+    // A dim face's legend rows hold half a row of dark strokes and looked like panel rows, so LIMIT joined
+    // the panel and no legend was left above it. They still show face between the strokes: grey 0.3-0.6
+    // of the row and saturated 0.03-0.21 on unseen night drive 800, where panel rows (black, amber, and
+    // near-black noise that reads as saturated) are saturated 0.56-1.0 and grey 0-0.13. By day lit white
+    // LEDs are grey too: for every face, the rule failed Led.WhiteLedDigitalSignLegendAndPanelAreFound.
+    const bool legend_like = dim_face && grey >= 0.25 * n && saturated < 0.3 * n;
     // Blank face is all white: the strokes of a legend 100 px tall cross only 15-25% of a row, and at 0.75
-    // most rows of SPEED counted as blank, so no legend line was long enough to be read.
-    row[static_cast<std::size_t>(y)] = w >= 0.9 ? Row::kBlank : l >= 0.4 ? Row::kPanel : Row::kText;
+    // most rows of SPEED counted as blank, so no legend line was long enough to be read. A dim face is
+    // never white: there blank is all grey with no dark, which also ends the panel at the face's bottom edge
+    // before the post and grass below, as dark as the panel at night.
+    const bool face_grey = dim_face && grey >= 0.9 * n && led <= 0.05 * n;
+    row[static_cast<std::size_t>(y)] = w >= 0.9 || face_grey      ? Row::kBlank
+                                       : l >= 0.4 && !legend_like ? Row::kPanel
+                                                                  : Row::kText;
   }
   const auto is = [&](int y, Row r) { return row[static_cast<std::size_t>(y)] == r; };
   const int max_gap = std::max(2, bgr.rows / 12);
   // Blank face between two runs of panel rows is the gap between the legend and the panel: close up, the
-  // black strokes of LIMIT fill 40% of a row and look like panel rows themselves.
-  const int max_blank = std::max(1, bgr.rows / 40);
+  // black strokes of LIMIT fill 40% of a row and look like panel rows themselves. The gap is ~3% of the
+  // sign's height, so a run of rows/40 let it through in a crop 1.2 times the sign (unseen 800 at 140 px).
+  const int max_blank = std::max(1, bgr.rows / 80);
   int best_top = -1, best_len = 0;
   for (int y = bgr.rows / 4; y < bgr.rows;) {
     if (!is(y, Row::kPanel)) {
