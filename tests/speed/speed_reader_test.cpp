@@ -2,6 +2,7 @@
 // rendered by the synthetic drive generator.
 #include <algorithm>
 #include <filesystem>
+#include <iostream>
 #include <map>
 #include <optional>
 
@@ -196,6 +197,50 @@ TEST(SpeedReader, AWashedOutFrameInThePoolDoesNotHideTheValue) {
   }
   ASSERT_GE(frames, 4);
   EXPECT_GE(read, frames / 2) << read << " of " << frames << " frames read after a washed-out one";
+}
+
+// At dusk in rain a digital sign's layout can be found while its panel line reads no value ("HEE E 观" on a
+// 53 px sign of unseen degraded 797); that crop is then read as strokes too, as when no layout is found.
+TEST(SpeedReader, DigitalSignWhoseLayoutReadsNoValueIsReadAsStrokes) {
+  REQUIRE_MODELS();
+  const synth::RenderConfig rain_at_dusk{
+      .noise_std = 5.0, .jpeg_quality = 60, .blur_sigma = 1.0, .rain = 0.4, .night = 0.4};
+  SpeedConfig config;
+  config.sync_every = 1;
+  config.full_frame_every = 0;
+  config.led_frames = 1;
+  int frames = 0, read = 0, wrong = 0, sure_wrong = 0;
+  for (const std::uint32_t seed : {11U, 13U, 14U}) {
+    const Clip clip = render_clip("speed-digital", seed, "digital_sign", 40, 1, rain_at_dusk);
+    ASSERT_FALSE(clip.sign.is_null());
+    const int value = clip.sign["value_mph"].get<int>();
+    const std::int64_t first = clip.sign["last_frame"].get<std::int64_t>() - 39;
+    auto reader = make_reader(SpeedReaderMode::kSync, config);
+    ASSERT_TRUE(reader);
+    for (std::size_t i = 0; i < clip.frames.size(); ++i) {
+      cv::Rect2f box;
+      for (const auto& b : clip.sign["boxes"])
+        if (b[0].get<std::int64_t>() == first + static_cast<std::int64_t>(i))
+          box = {b[1].get<float>(), b[2].get<float>(), b[3].get<float>(), b[4].get<float>()};
+      if (box.height < 40 || box.height > 80) continue;
+      ++frames;
+      reader->submit(static_cast<std::int64_t>(i), static_cast<double>(i) / 30.0, clip.frames[i],
+                     {{box, SignKind::kDigitalSign}});
+      for (const auto& r : reader->poll()) {
+        const auto& v = r.reading.parsed.value_mph;
+        read += v == value;
+        if (v && *v != value && *v >= 10)
+          ++wrong, sure_wrong += r.reading.parsed.value_confidence >= config.confirm.confident_reading;
+      }
+    }
+  }
+  std::cout << frames << " frames, " << read << " values read, " << wrong << " wrong (" << sure_wrong
+            << " sure)\n";
+  ASSERT_GE(frames, 12);
+  // Measured: 27 of 48 read (22 without the strokes read); its 5 wrong values (1 without) were all unsure,
+  // at value confidence 0.20-0.60, so none can confirm a limit with fewer than three agreeing readings.
+  EXPECT_GE(read, frames / 2);
+  EXPECT_EQ(sure_wrong, 0);
 }
 
 // Every frame of a clip submitted to an async reader as fast as it takes them, then drained: all readings in

@@ -340,20 +340,44 @@ void SpeedReader::submit_emulated(Job& job, double time_sec) {
   });
 }
 
-Result<SignReading> SpeedReader::read_candidate(SignReader& reader, cv::Mat image, SignKind kind) {
+Result<SignReading> SpeedReader::read_candidate(SignReader& reader, cv::Mat image, SignKind kind,
+                                                bool strokes_if_no_value) {
+  std::optional<SignReading> layout_read;
+  double scale = 1.0;
   if (is_led(kind)) {
     auto lines =
         kind == SignKind::kDigitalSign ? reader.read_digital_sign(image) : reader.read_led_board(image);
     if (!lines) return tl::unexpected(lines.error());
-    if (*lines) return std::move(**lines);
+    // A digital sign whose layout gave no value is read as strokes too: at dusk in rain (unseen degraded
+    // 797) the layout of a 53-67 px sign read "HEE E 观" where the strokes read "图 30" at 0.975. Not on
+    // a pooled crop, whose retry on the newest frame alone comes first: read as strokes, blurred 796's
+    // pool read "50" at 0.756 where that retry's layout read "SPEED LIMIT 30" at 0.971.
+    if (*lines && (kind != SignKind::kDigitalSign || (*lines)->parsed.value_mph || !strokes_if_no_value))
+      return std::move(**lines);
+    if (*lines) layout_read = std::move(**lines);
     // Dot-matrix glyphs are read far better as strokes: upscale, then blur by about a dot pitch. Into a
     // buffer of its own: an LED crop shares its pixels with the history the next frames are pooled from.
-    const double scale = std::max(1.0, 128.0 / image.rows);
+    scale = std::max(1.0, 128.0 / image.rows);
     cv::Mat strokes;
     cv::resize(image, strokes, cv::Size(), scale, scale, cv::INTER_CUBIC);
     cv::GaussianBlur(strokes, strokes, cv::Size(), std::max(1.0, strokes.rows / 70.0));
     image = strokes;
   }
+  Result<SignReading> r = read_crop_with_panel(reader, image, kind);
+  if (!r) return r;
+  if (layout_read && !r->parsed.value_mph) return std::move(*layout_read);
+  // Strokes pixels -> crop pixels, as a layout reading's box is.
+  if (scale != 1.0) {
+    const auto k = static_cast<float>(1.0 / scale);
+    r->box = cv::Rect2f(r->box.x * k, r->box.y * k, r->box.width * k, r->box.height * k);
+    for (auto& line : r->lines)
+      for (auto& c : line.box.corners) c *= k;
+  }
+  return r;
+}
+
+Result<SignReading> SpeedReader::read_crop_with_panel(SignReader& reader, const cv::Mat& image,
+                                                      SignKind kind) {
   Result<SignReading> r = reader.read_crop(image, kind);
   if (!r || kind != SignKind::kDigitalSign || r->parsed.value_mph) return r;
   // The LED numerals sit in the lower panel; the detector often finds only the printed legend, so the
@@ -379,7 +403,8 @@ void SpeedReader::run_job(Job& job, SignReader& reader, std::vector<SpeedReading
     cv::Mat image = item.crops.back();
     const bool pooled = item.crops.size() > 1;
     if (pooled) image = pool_crops(align_crops(item.crops), LedPooling::kMax);
-    Result<SignReading> r = read_candidate(reader, std::move(image), item.kind);
+    Result<SignReading> r =
+        read_candidate(reader, std::move(image), item.kind, /*strokes_if_no_value=*/!pooled);
     ++stats.crops_read;
     // Pooling fills the rows PWM flicker left dark, but whatever is bright in only one frame (a rain
     // streak, a crop misplaced by a jittering box) is in the pool too: a sign whose pooled crop gives no
@@ -388,7 +413,8 @@ void SpeedReader::run_job(Job& job, SignReader& reader, std::vector<SpeedReading
     // read no text at all: 50 of 60 and 7 of 30. The retry's single frames misread more (a flickered 60 as
     // 20), which costs agreement, not precision: one mixed-drive sign lost, no wrong value.
     if (pooled && r && !r->parsed.value_mph) {
-      Result<SignReading> single = read_candidate(reader, item.crops.back(), item.kind);
+      Result<SignReading> single =
+          read_candidate(reader, item.crops.back(), item.kind, /*strokes_if_no_value=*/true);
       ++stats.crops_read;
       if (single && single->parsed.value_mph) r = std::move(single);
     }

@@ -119,8 +119,12 @@ class SpeedReader {
   std::unique_ptr<Worker> start_worker(std::unique_ptr<Ocr> ocr, double hz);
   static void run_job(Job& job, SignReader& reader, std::vector<SpeedReading>& out, SpeedReaderStats& stats);
   /// One candidate crop (pooled for LED kinds): LED text by its line reader, anything else (and LED crops
-  /// in which no panel or lit lines were found) by text detection and recognition.
-  static Result<SignReading> read_candidate(SignReader& reader, cv::Mat image, SignKind kind);
+  /// in which no panel or lit lines were found, or, with `strokes_if_no_value`, whose digital panel read no
+  /// value) by text detection and recognition.
+  static Result<SignReading> read_candidate(SignReader& reader, cv::Mat image, SignKind kind,
+                                            bool strokes_if_no_value);
+  /// read_crop, and for a digital sign without a value its lower panel recognised as one line.
+  static Result<SignReading> read_crop_with_panel(SignReader& reader, const cv::Mat& image, SignKind kind);
 
   SpeedConfig config_;
   SpeedReaderMode mode_;
