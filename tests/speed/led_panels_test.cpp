@@ -11,13 +11,6 @@
 namespace workzone {
 namespace {
 
-cv::Rect2f truth_box(const nlohmann::json& sign, std::int64_t frame) {
-  for (const auto& b : sign["boxes"])
-    if (b[0].get<std::int64_t>() == frame)
-      return {b[1].get<float>(), b[2].get<float>(), b[3].get<float>(), b[4].get<float>()};
-  return {};
-}
-
 /// Of the frames of `clip` in which its sign is min_h-max_h px tall, how many `proposes(frame, truth box)`.
 struct FrameCount {
   int frames = 0;

@@ -23,6 +23,14 @@ struct Clip {
   std::vector<FramePerception> perception;
 };
 
+/// The sign's box in speed_truth.json at `frame`; empty when it has none there.
+inline cv::Rect2f truth_box(const nlohmann::json& sign, std::int64_t frame) {
+  for (const auto& b : sign["boxes"])
+    if (b[0].get<std::int64_t>() == frame)
+      return {b[1].get<float>(), b[2].get<float>(), b[3].get<float>(), b[4].get<float>()};
+  return {};
+}
+
 /// The last `max_frames` frames in which the `nth` sign of `kind` is visible, rendered with `render`.
 inline Clip render_clip(const std::string& preset, std::uint32_t seed, const std::string& kind,
                         int max_frames, int nth = 0, const synth::RenderConfig& render = {}) {

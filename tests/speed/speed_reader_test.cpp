@@ -178,10 +178,7 @@ TEST(SpeedReader, AWashedOutFrameInThePoolDoesNotHideTheValue) {
   ASSERT_EQ(config.led_frames, 2);
   int frames = 0, read = 0;
   for (std::size_t i = 1; i < clip.frames.size(); ++i) {
-    cv::Rect2f box;
-    for (const auto& b : clip.sign["boxes"])
-      if (b[0].get<std::int64_t>() == first + static_cast<std::int64_t>(i))
-        box = {b[1].get<float>(), b[2].get<float>(), b[3].get<float>(), b[4].get<float>()};
+    const cv::Rect2f box = truth_box(clip.sign, first + static_cast<std::int64_t>(i));
     if (box.height < 50 || box.height > 90) continue;
     ++frames;
     cv::Mat washed = clip.frames[i - 1].clone();
@@ -218,10 +215,7 @@ TEST(SpeedReader, DigitalSignWhoseLayoutReadsNoValueIsReadAsStrokes) {
     auto reader = make_reader(SpeedReaderMode::kSync, config);
     ASSERT_TRUE(reader);
     for (std::size_t i = 0; i < clip.frames.size(); ++i) {
-      cv::Rect2f box;
-      for (const auto& b : clip.sign["boxes"])
-        if (b[0].get<std::int64_t>() == first + static_cast<std::int64_t>(i))
-          box = {b[1].get<float>(), b[2].get<float>(), b[3].get<float>(), b[4].get<float>()};
+      const cv::Rect2f box = truth_box(clip.sign, first + static_cast<std::int64_t>(i));
       if (box.height < 40 || box.height > 80) continue;
       ++frames;
       reader->submit(static_cast<std::int64_t>(i), static_cast<double>(i) / 30.0, clip.frames[i],
