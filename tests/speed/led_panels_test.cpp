@@ -106,11 +106,6 @@ bool proposed_as_board(const cv::Mat& frame, const cv::Rect2f& truth) {
   return board_proposed_at_iou(frame, truth, 0.3);
 }
 
-// The speed-degraded preset's night and rain-at-dusk conditions.
-const synth::RenderConfig kNight{.noise_std = 7.0, .jpeg_quality = 60, .night = 0.9};
-const synth::RenderConfig kRainAtDusk{
-    .noise_std = 5.0, .jpeg_quality = 60, .blur_sigma = 1.0, .rain = 0.4, .night = 0.4};
-
 // At night (the speed-degraded preset's night and rain-at-dusk conditions) a board's unlit panel, the
 // trees behind it and its trailer are all dark, and the daylight search saw one component of them. The
 // panel is the darkest (V 3-12 against foliage at 20-50), and a second search below half the frame's

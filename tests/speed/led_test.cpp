@@ -267,9 +267,8 @@ TEST(Led, LargeDigitalSignLegendIsRead) {
 // drive 800: 30 px below a sign 139 px tall). Both once joined the panel, and no layout was found.
 TEST(Led, DigitalSignAtNightWithItsPostInTheCropIsRead) {
   REQUIRE_MODELS();
-  const synth::RenderConfig night{.noise_std = 7.0, .jpeg_quality = 60, .night = 0.9};
   for (const std::uint32_t seed : {11U, 13U}) {
-    const DigitalReads n = read_digital_frames(seed, 60, 150, night, 0.2F);
+    const DigitalReads n = read_digital_frames(seed, 60, 150, kNight, 0.2F);
     std::cout << "seed " << seed << ": " << n.frames << " frames, " << n.legends << " legends, " << n.values
               << " values, " << n.wrong << " wrong (" << n.sure_wrong << " sure)\n";
     ASSERT_GE(n.frames, 8);

@@ -23,6 +23,11 @@ struct Clip {
   std::vector<FramePerception> perception;
 };
 
+// The speed-degraded preset's night and rain-at-dusk conditions.
+inline const synth::RenderConfig kNight{.noise_std = 7.0, .jpeg_quality = 60, .night = 0.9};
+inline const synth::RenderConfig kRainAtDusk{
+    .noise_std = 5.0, .jpeg_quality = 60, .blur_sigma = 1.0, .rain = 0.4, .night = 0.4};
+
 /// The sign's box in speed_truth.json at `frame`; empty when it has none there.
 inline cv::Rect2f truth_box(const nlohmann::json& sign, std::int64_t frame) {
   for (const auto& b : sign["boxes"])

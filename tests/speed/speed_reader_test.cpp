@@ -200,15 +200,13 @@ TEST(SpeedReader, AWashedOutFrameInThePoolDoesNotHideTheValue) {
 // 53 px sign of unseen degraded 797); that crop is then read as strokes too, as when no layout is found.
 TEST(SpeedReader, DigitalSignWhoseLayoutReadsNoValueIsReadAsStrokes) {
   REQUIRE_MODELS();
-  const synth::RenderConfig rain_at_dusk{
-      .noise_std = 5.0, .jpeg_quality = 60, .blur_sigma = 1.0, .rain = 0.4, .night = 0.4};
   SpeedConfig config;
   config.sync_every = 1;
   config.full_frame_every = 0;
   config.led_frames = 1;
   int frames = 0, read = 0, wrong = 0, sure_wrong = 0;
   for (const std::uint32_t seed : {11U, 13U, 14U}) {
-    const Clip clip = render_clip("speed-digital", seed, "digital_sign", 40, 1, rain_at_dusk);
+    const Clip clip = render_clip("speed-digital", seed, "digital_sign", 40, 1, kRainAtDusk);
     ASSERT_FALSE(clip.sign.is_null());
     const int value = clip.sign["value_mph"].get<int>();
     const std::int64_t first = clip.sign["last_frame"].get<std::int64_t>() - 39;
