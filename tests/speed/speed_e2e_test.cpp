@@ -151,6 +151,7 @@ TEST(SpeedEndToEnd, TextOnlyTheFullFramePassFoundIsTrackedAndReadAtTheCandidateR
   SpeedConfig config;
   config.led_panels = false;
   config.full_frame_every = 30;
+  config.window_every = 0;  // every pass of the whole frame
   const StageRun once = run_stage(clip, SpeedReaderMode::kSync, config, /*detections=*/false);
   const auto [found, region_reads] = found_by_full_frame_pass(once);
   ASSERT_GE(found, 0) << "the full-frame pass found the board";
@@ -159,6 +160,7 @@ TEST(SpeedEndToEnd, TextOnlyTheFullFramePassFoundIsTrackedAndReadAtTheCandidateR
   EXPECT_FALSE(once.last.speed_limit_mph.has_value());
   // Three times a second (the default) a pass also finds it while it shows its value: read in both phases.
   config.full_frame_every = SpeedConfig{}.full_frame_every;
+  config.window_every = SpeedConfig{}.window_every;
   expect_board_read(clip, run_stage(clip, SpeedReaderMode::kSync, config, /*detections=*/false));
 }
 

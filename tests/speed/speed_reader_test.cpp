@@ -196,6 +196,45 @@ TEST(SpeedReader, AWashedOutFrameInThePoolDoesNotHideTheValue) {
   EXPECT_GE(read, frames / 2) << read << " of " << frames << " frames read after a washed-out one";
 }
 
+// In a low sun's glare a small sign's face joins the sky, nothing proposes it, and the whole frame's text
+// pass first found unseen degraded 811's R2-1 at 83 px. The pass over the zoom window (upscaled 2x) reads
+// R2-1s 25-45 px tall, where the whole frame's pass reads none.
+TEST(SpeedReader, ZoomWindowReadsASmallSignInGlare) {
+  REQUIRE_MODELS();
+  auto runtime = InferenceRuntime::create();
+  ASSERT_TRUE(runtime) << runtime.error().message;
+  auto ocr = Ocr::load(*runtime, OcrConfig{});
+  ASSERT_TRUE(ocr) << ocr.error().message;
+  SignReader reader(*ocr, OcrConfig{});
+  int frames = 0, in_window = 0, in_frame = 0;
+  for (const std::uint32_t seed : {11U, 12U, 13U}) {
+    const Clip clip = render_clip("speed-static", seed, "r2_1", 40, 0,
+                                  {.noise_std = 5.0, .jpeg_quality = 60, .glare = 0.7});
+    ASSERT_FALSE(clip.sign.is_null());
+    const int value = clip.sign["value_mph"].get<int>();
+    const std::int64_t first =
+        clip.sign["last_frame"].get<std::int64_t>() - static_cast<std::int64_t>(clip.frames.size()) + 1;
+    for (std::size_t i = 0; i < clip.frames.size(); i += 4) {
+      const cv::Rect2f truth = truth_box(clip.sign, first + static_cast<std::int64_t>(i));
+      if (truth.height < 25.0F || truth.height > 45.0F) continue;
+      ++frames;
+      const auto reads_sign = [&](const Result<std::vector<SignReading>>& readings) {
+        EXPECT_TRUE(readings) << readings.error().message;
+        return readings && std::any_of(readings->begin(), readings->end(), [&](const SignReading& r) {
+                 return r.parsed.value_mph == value && box_iou(r.box, truth) > 0.2;
+               });
+      };
+      const cv::Mat& frame = clip.frames[i];
+      in_window += reads_sign(reader.read_window(frame, zoom_window(SpeedConfig{}, frame.size()))) ? 1 : 0;
+      in_frame += reads_sign(reader.read_frame(frame)) ? 1 : 0;
+    }
+  }
+  std::cout << frames << " frames: window read " << in_window << ", whole frame " << in_frame << "\n";
+  ASSERT_GE(frames, 6);
+  EXPECT_GE(2 * in_window, frames);
+  EXPECT_LE(2 * in_frame, in_window);
+}
+
 // At dusk in rain a digital sign's layout can be found while its panel line reads no value ("HEE E 观" on a
 // 53 px sign of unseen degraded 797); that crop is then read as strokes too, as when no layout is found.
 TEST(SpeedReader, DigitalSignWhoseLayoutReadsNoValueIsReadAsStrokes) {

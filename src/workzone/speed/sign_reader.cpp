@@ -399,18 +399,19 @@ Result<std::optional<SignReading>> SignReader::read_led_board(const cv::Mat& bgr
       make_reading(std::move(lines), {SignColour::kDark, SignKind::kMessageBoard, false}));
 }
 
-Result<std::vector<SignReading>> SignReader::read_frame(const cv::Mat& bgr) {
-  if (bgr.empty()) return fail("empty image");
-  auto lines = ocr_.read(bgr);
-  if (!lines) return tl::unexpected(lines.error());
+namespace {
+
+// Every sign-like text group of a frame's lines; text in its top and bottom bands on a non-sign background
+// is a camera overlay.
+std::vector<SignReading> group_readings(const cv::Mat& bgr, const std::vector<TextLine>& lines) {
   std::vector<SignReading> out;
   const cv::Rect frame(0, 0, bgr.cols, bgr.rows);
-  for (const auto& group : group_sign_lines(*lines)) {
+  for (const auto& group : group_sign_lines(lines)) {
     std::vector<TextLine> members;
     cv::Rect2f bounds;
     for (std::size_t i : group) {
-      members.push_back((*lines)[i]);
-      bounds = bounds.area() > 0 ? (bounds | (*lines)[i].box.bounds()) : (*lines)[i].box.bounds();
+      members.push_back(lines[i]);
+      bounds = bounds.area() > 0 ? (bounds | lines[i].box.bounds()) : lines[i].box.bounds();
     }
     const float margin = 0.25F * bounds.height;
     const cv::Rect region = cv::Rect(cv::Rect2f(bounds.x - margin, bounds.y - margin,
@@ -424,6 +425,35 @@ Result<std::vector<SignReading>> SignReader::read_frame(const cv::Mat& bgr) {
     out.push_back(make_reading(std::move(members), {colour, SignKind::kUnknown, in_band && !sign_colour}));
   }
   return out;
+}
+
+}  // namespace
+
+Result<std::vector<SignReading>> SignReader::read_frame(const cv::Mat& bgr) {
+  if (bgr.empty()) return fail("empty image");
+  auto lines = ocr_.read(bgr);
+  if (!lines) return tl::unexpected(lines.error());
+  return group_readings(bgr, *lines);
+}
+
+Result<std::vector<SignReading>> SignReader::read_window(const cv::Mat& bgr, const cv::Rect& window) {
+  const cv::Rect r = window & cv::Rect(0, 0, bgr.cols, bgr.rows);
+  if (r.area() <= 0) return fail("empty window");
+  // Upscaled to the detector's input side, so its text is detected at that many more pixels; at most 3x,
+  // past which a small frame's window is only blur.
+  const double scale = std::min(3.0, config_.det_max_side / static_cast<double>(std::max(r.width, r.height)));
+  cv::Mat zoomed;
+  if (scale > 1.0)
+    cv::resize(bgr(r), zoomed, cv::Size(), scale, scale, cv::INTER_CUBIC);
+  else
+    zoomed = bgr(r);
+  auto lines = ocr_.read(zoomed);
+  if (!lines) return tl::unexpected(lines.error());
+  const float inv = scale > 1.0 ? static_cast<float>(1.0 / scale) : 1.0F;
+  const cv::Point2f origin(static_cast<float>(r.x), static_cast<float>(r.y));
+  for (TextLine& line : *lines)
+    for (auto& c : line.box.corners) c = c * inv + origin;
+  return group_readings(bgr, *lines);
 }
 
 Result<std::vector<SignReading>> SignReader::read_photo(const cv::Mat& bgr) {

@@ -65,6 +65,10 @@ class SignReader {
   /// non-sign background is flagged as a camera overlay and never yields a limit.
   Result<std::vector<SignReading>> read_frame(const cv::Mat& bgr);
 
+  /// read_frame on one window of a frame, upscaled to the text detector's input side (distant signs are
+  /// small), with boxes in frame pixels; the overlay bands are those of the whole frame.
+  Result<std::vector<SignReading>> read_window(const cv::Mat& bgr, const cv::Rect& window);
+
   /// A photograph, read without the temporal confirmation video has: read_frame, then every sign reading
   /// with a value or a SPEED LIMIT legend is read again as a crop of its face at crop resolution (the frame
   /// pass sees a 60-100 px sign at the detector's scale). The crop reading replaces it; where the two read

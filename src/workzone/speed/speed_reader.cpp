@@ -42,6 +42,12 @@ double dark_fraction(const cv::Mat& bgr) {
 
 }  // namespace
 
+cv::Rect zoom_window(const SpeedConfig& c, cv::Size frame) {
+  const double w = c.window_width * frame.width, h = c.window_height * frame.height;
+  const cv::Rect r(cv::Rect2d(0.5 * (frame.width - w), c.window_top * frame.height, w, h));
+  return r & cv::Rect(0, 0, frame.width, frame.height);
+}
+
 std::optional<SignKind> candidate_kind(const std::string& c) {
   if (c == "Regulatory Sign") return SignKind::kR2_1;
   if (c == "Temporary Traffic Control Message Board" || c == "Arrow Board") return SignKind::kMessageBoard;
@@ -81,8 +87,9 @@ struct SpeedReader::Job {
     std::vector<cv::Mat> crops;  // owned copies; several consecutive frames for LED signs
   };
   std::vector<Item> items;
-  int skipped = 0;     // candidates not read (SpeedCandidate::skip_reading)
-  cv::Mat full_frame;  // owned copy, only when a full-frame pass is due
+  int skipped = 0;       // candidates not read (SpeedCandidate::skip_reading)
+  cv::Mat full_frame;    // owned copy, only when a full-frame pass is due
+  cv::Rect full_window;  // when not empty, that pass reads only this part of it (the zoom window)
   std::int64_t full_frame_index = 0;
   double full_frame_time = 0.0;
 };
@@ -275,8 +282,11 @@ void SpeedReader::submit(std::int64_t frame, double time_sec, const cv::Mat& nat
     }
   }
   if (full_due) {
+    if (config_.window_every > 0 && ++full_passes_posted_ % config_.window_every == 0)
+      job.full_window = zoom_window(config_, native.size());
     job.full_frame = native.clone();
     job.full_frame_index = frame;
+    last_full_pass_frame_ = frame;
     job.full_frame_time = time_sec;
   }
   if (job.items.empty() && job.full_frame.empty()) return;
@@ -303,6 +313,7 @@ void SpeedReader::submit(std::int64_t frame, double time_sec, const cv::Mat& nat
     full.frame = frame;
     full.time_sec = time_sec;
     full.full_frame = std::move(job.full_frame);
+    full.full_window = job.full_window;
     full.full_frame_index = job.full_frame_index;
     full.full_frame_time = job.full_frame_time;
     post(*full_worker_, std::move(full));
@@ -328,6 +339,7 @@ void SpeedReader::submit_emulated(Job& job, double time_sec) {
     full.frame = job.frame;
     full.time_sec = job.time_sec;
     full.full_frame = std::move(job.full_frame);
+    full.full_window = job.full_window;
     full.full_frame_index = job.full_frame_index;
     full.full_frame_time = job.full_frame_time;
     run(emulated_full_, full, config_.full_frame_hz,
@@ -438,7 +450,8 @@ void SpeedReader::run_job(Job& job, SignReader& reader, std::vector<SpeedReading
   if (!job.full_frame.empty()) {
     ++stats.full_passes;
     const auto t_full = std::chrono::steady_clock::now();
-    auto r = reader.read_frame(job.full_frame);
+    auto r = job.full_window.empty() ? reader.read_frame(job.full_frame)
+                                     : reader.read_window(job.full_frame, job.full_window);
     if (!r) {
       ++stats.errors;
       spdlog::warn("speed: full-frame OCR failed on frame {}: {}", job.full_frame_index, r.error().message);

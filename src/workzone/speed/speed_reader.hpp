@@ -87,6 +87,9 @@ struct SpeedReaderStats {
   }
 };
 
+/// The part of a frame of `frame` size that a full-frame pass reads when it reads the zoom window.
+cv::Rect zoom_window(const SpeedConfig& config, cv::Size frame);
+
 class SpeedReader {
  public:
   /// Loads the OCR models; an error when they are missing or broken (callers then run without speed).
@@ -109,6 +112,8 @@ class SpeedReader {
   void drain();
 
   SpeedReaderMode mode() const { return mode_; }
+  /// The latest frame given to a full-frame pass (-1: none yet).
+  std::int64_t last_full_pass_frame() const { return last_full_pass_frame_; }
   SpeedReaderStats stats() const;
 
   struct Job;
@@ -138,6 +143,8 @@ class SpeedReader {
   };
   std::vector<LedHistory> led_;
   double last_full_time_ = -1e9;
+  std::int64_t full_passes_posted_ = 0;  // numbers the full-frame passes, for SpeedConfig::window_every
+  std::int64_t last_full_pass_frame_ = -1;
   // Async only: candidates at ocr_hz, and the full frame at full_frame_hz (none when it is 0).
   std::unique_ptr<Worker> candidate_worker_;
   std::unique_ptr<Worker> full_worker_;

@@ -34,6 +34,18 @@ struct SpeedConfig {
   // frame (30 fps / 3 = 10 readings per second of media) and the full frame every full_frame_every-th.
   int sync_every = 3;
   int full_frame_every = 10;  // 0 = never; 10 = 3 times per second of 30 fps media
+  // Every window_every-th full-frame pass reads only the middle of the frame, around the road ahead where a
+  // sign is while it is still small, upscaled to the detector's side (2x for a 960 px frame): a 25-40 px
+  // sign's legend lines are 3-5 px tall, under what the detector finds at the whole frame's scale, and at
+  // 2x it finds them. In low-sun glare no proposal finds a sign that small (its face joins the sky), and
+  // the whole frame's pass first found unseen degraded 811's R2-1 25 at 83 px, 5 frames before it left
+  // view; the window's pass reads its 25 at 32 px. 0 = never; 1 = every pass.
+  int window_every = 2;
+  // The window, as fractions of the frame: centred, window_width wide, from window_top down window_height
+  // (clipped to the frame). On the generated drives a sign 20-50 px tall is within x 0.55-0.72, y 0.27-0.42.
+  double window_width = 0.5;
+  double window_top = 0.15;
+  double window_height = 0.45;
   // `--speed-mode emulate` replays a file with the live timing (passes at ocr_hz and full_frame_hz, each
   // reading delivered when the worker would have finished it), reading inline so the result does not depend
   // on the machine's load: live A/B comparisons without the 2-4 signs that single paced runs vary by. A pass
@@ -90,6 +102,10 @@ void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, Sp
   v.number("full_frame_hz", c.full_frame_hz, 0.0, 10.0);
   v.integer("sync_every", c.sync_every, 1, 1000);
   v.integer("full_frame_every", c.full_frame_every, 0, 100000);
+  v.integer("window_every", c.window_every, 0, 1000);
+  v.number("window_width", c.window_width, 0.05, 1.0);
+  v.number("window_top", c.window_top, 0.0, 0.95);
+  v.number("window_height", c.window_height, 0.05, 1.0);
   v.number("emulated_crop_ms", c.emulated_crop_ms, 0.1, 10000.0);
   v.number("emulated_full_frame_ms", c.emulated_full_frame_ms, 0.1, 10000.0);
   v.number("min_candidate_px", c.min_candidate_px, 0.0, 1000.0);
