@@ -30,6 +30,32 @@ TEST(TextRegionTracker, FollowsItsRegionIntoTheNextFrame) {
   EXPECT_NEAR(regions.live(1).front()->box.y, was.y + 3, 1.5);
 }
 
+// Live, the full-frame pass's text arrives frames after the frame it was read in. Added with that frame, the
+// region is followed through the frames kept since and holds the block where it is now; without a history
+// it would hold what is now at the old box (here: the grey background, 48 px behind the block).
+TEST(TextRegionTracker, LateTextIsFollowedToWhereItIsNow) {
+  TextRegionConfig config;
+  config.history_frames = 30;
+  TextRegionTracker regions(config);
+  const auto at = [](int k) { return cv::Point(400 + 6 * k, 200 + 3 * k); };
+  const cv::Mat then = frame_with_block(at(0));
+  for (int k = 0; k <= 8; ++k) regions.update(frame_with_block(at(k)), k);
+  const auto box = regions.add(then, 0, cv::Rect2f(420, 215, 80, 40), SignKind::kStaticSign);
+  ASSERT_TRUE(box.has_value());
+  const float margin = static_cast<float>(config.grow) * 40.0F;
+  EXPECT_NEAR(box->x, 420 - margin + 48, 1.5);
+  EXPECT_NEAR(box->y, 215 - margin + 24, 1.5);
+  regions.update(frame_with_block(at(9)), 9);
+  ASSERT_EQ(regions.live(9).size(), 1U);
+  EXPECT_NEAR(regions.live(9).front()->box.x, box->x + 6, 1.5);
+
+  // Text whose sign is gone from the frames since starts no region.
+  TextRegionTracker lost(config);
+  const cv::Mat empty(540, 960, CV_8UC3, cv::Scalar(90, 90, 90));
+  for (int k = 0; k <= 8; ++k) lost.update(k < 3 ? frame_with_block(at(k)) : empty, k);
+  EXPECT_FALSE(lost.add(then, 0, cv::Rect2f(420, 215, 80, 40), SignKind::kStaticSign).has_value());
+}
+
 // A region that has come to hold a sign face tracked on its own is dropped; one that is about the face, or
 // only overlaps it, is kept.
 TEST(TextRegionTracker, DropsARegionHoldingASignFaceWithRoomToSpare) {

@@ -83,8 +83,22 @@ FrameVote frame_vote(const SpeedText& kept, float kept_confidence, const SpeedTe
   return vote;
 }
 
+namespace {
+
+TextRegionConfig region_config(SpeedReaderMode mode) {
+  TextRegionConfig c;
+  // A live full-frame reading arrives a pass (~8 frames) late, or two when the worker was busy.
+  if (mode != SpeedReaderMode::kSync) c.history_frames = 30;
+  return c;
+}
+
+}  // namespace
+
 SpeedStage::SpeedStage(std::unique_ptr<SpeedReader> reader, const SpeedConfig& config)
-    : reader_(std::move(reader)), config_(config), tracker_(config.confirm) {}
+    : reader_(std::move(reader)),
+      config_(config),
+      regions_(region_config(reader_->mode())),
+      tracker_(config.confirm) {}
 
 SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image, ZoneState zone) {
   std::vector<SpeedCandidate> candidates = speed_candidates(p.detections, image);
@@ -150,15 +164,21 @@ SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image,
   frame_ = p.frame;
   time_sec_ = p.time_sec;
   candidates_ = candidates;
-  if (reader_->mode() == SpeedReaderMode::kSync || config_.live_skip_after_empty_reads == 0) {
+  const auto submit = [&] {
     reader_->submit(p.frame, p.time_sec, image, candidates);
+    if (reader_->mode() != SpeedReaderMode::kSync && reader_->last_full_pass_frame() == p.frame)
+      full_pass_frames_[p.frame] = image.clone();
+    std::erase_if(full_pass_frames_, [&](const auto& kv) { return p.frame - kv.first > 90; });
+  };
+  if (reader_->mode() == SpeedReaderMode::kSync || config_.live_skip_after_empty_reads == 0) {
+    submit();
     return consume(candidates, reader_->poll(p.time_sec), zone, image);
   }
   // Live: the readings that arrived first, so the candidates' tracks, and what they read, are known when the
   // next pass is chosen (a live reading is of an earlier frame anyway).
   SpeedStepOutput out = consume(candidates, reader_->poll(p.time_sec), zone, image);
   skip_unchanged(candidates, candidate_tracks_[p.frame]);
-  reader_->submit(p.frame, p.time_sec, image, candidates);
+  submit();
   return out;
 }
 
@@ -275,9 +295,12 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
         continue;
       }
     }
+    // A late full-frame reading's box is where its text was when its frame was read: what overlaps that
+    // box now is something else (the sign has moved on), so it starts a region from that frame instead.
+    const bool late_full = r.full_frame && r.frame < p.frame;
     int best = -1;
     double best_iou = r.full_frame ? 0.05 : 0.2;
-    for (std::size_t i = 0; i < obs.size(); ++i) {
+    for (std::size_t i = 0; !late_full && i < obs.size(); ++i) {
       if (!r.full_frame && obs[i].kind != r.kind) continue;
       // Text the full-frame pass found where only a predicted box is starts a region below: a proposal for
       // the frames to come, which the predicted box is not. Taken by the predicted box instead, unseen
@@ -295,28 +318,47 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
       // every frame like a detection. An LED board is dark; anything else is read as a sign of unknown type
       // (so a bare numeral never counts as an R2-1).
       SignKind kind = r.reading.colour == SignColour::kDark ? SignKind::kMessageBoard : SignKind::kStaticSign;
+      const cv::Mat* read_image = new_frame ? &image : nullptr;  // the frame the text was read in
+      if (late_full) {
+        const auto it = full_pass_frames_.find(r.frame);
+        read_image = new_frame && it != full_pass_frames_.end() ? &it->second : nullptr;
+      }
       cv::Rect2f text_box = r.box;
       bool face_box = false;
       if (kind == SignKind::kStaticSign && parsed.limit_phrase && !parsed.value_mph &&
-          (r.reading.colour == SignColour::kWhite || r.reading.colour == SignColour::kUnknown) && new_frame) {
+          (r.reading.colour == SignColour::kWhite || r.reading.colour == SignColour::kUnknown) &&
+          read_image) {
         // A white SPEED LIMIT legend without its value: the numerals (printed, or an LED panel) are below
         // it, so the region covers the whole face, and the face's lower part tells an R2-1 from a digital
         // sign like a detection's.
         const float w = text_box.width, h = text_box.height;
         const cv::Rect2f face(text_box.x - 0.15F * w, text_box.y - 0.25F * h, 1.3F * w, 2.7F * h);
-        const auto as_sign = speed_candidates({Detection{"Regulatory Sign", 1.0F, face}}, image);
+        const auto as_sign = speed_candidates({Detection{"Regulatory Sign", 1.0F, face}}, *read_image);
         if (!as_sign.empty()) {
           kind = as_sign.front().kind;
           text_box = as_sign.front().box;
           face_box = true;
         }
       }
-      reading_obs.back() = static_cast<int>(obs.size());
-      const auto box = new_frame ? regions_.add(image, p.frame, text_box, kind, !face_box) : std::nullopt;
-      if (box)
+      const auto box =
+          read_image ? regions_.add(*read_image, r.frame, text_box, kind, !face_box) : std::nullopt;
+      // Followed to this frame, late text may be on a sign a detection has found since: it is read there.
+      int now_on = -1;
+      double now_iou = 0.05;
+      for (std::size_t i = 0; box && late_full && i < obs.size(); ++i) {
+        const double v = obs[i].predicted_in ? 0.0 : box_iou(*box, obs[i].box);
+        if (v > now_iou) now_on = static_cast<int>(i), now_iou = v;
+      }
+      if (now_on >= 0) {
+        reading_obs.back() = now_on;
+        attach(static_cast<std::size_t>(now_on), r);
+      } else if (box) {
+        reading_obs.back() = static_cast<int>(obs.size());
         obs.push_back({*box, kind, parsed, r.reading.confidence});
-      else
+      } else if (!late_full) {
+        reading_obs.back() = static_cast<int>(obs.size());
         obs.push_back({r.box, SignKind::kUnknown, parsed, r.reading.confidence});
+      }
     }
   }
 

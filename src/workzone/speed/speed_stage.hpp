@@ -82,6 +82,8 @@ class SpeedStage {
     bool predicted = false;  // SpeedCandidate::predicted_for_track
   };
   std::map<std::int64_t, std::vector<TrackedCandidate>> candidate_tracks_;
+  // Live: the frames given to a full-frame pass, so text it found is placed in the frame it was read in.
+  std::map<std::int64_t, cv::Mat> full_pass_frames_;
   // Live: marks the candidates whose track would read as it did (SignTracker::worth_reading).
   void skip_unchanged(std::vector<SpeedCandidate>& candidates,
                       const std::vector<TrackedCandidate>& tracked) const;

@@ -29,54 +29,63 @@ const cv::Mat& TextRegionTracker::grey(const cv::Mat& bgr, std::int64_t frame) {
   return grey_;
 }
 
-void TextRegionTracker::update(const cv::Mat& bgr, std::int64_t frame) {
-  if (regions_.empty() || bgr.empty()) return;
-  const cv::Mat& g = grey(bgr, frame);
-  const cv::Size size = g.size();
-  for (auto& r : regions_) {
-    if (r.last_frame >= frame) continue;  // created in this frame
-    double best = -1.0;
-    cv::Rect2f best_box;
-    // An approached sign grows by up to a few percent per frame at 30 fps and drifts outwards.
-    for (const double s : {1.0, 1.03, 1.06, 1.1, 0.97}) {
-      const int tw = std::max(4, cvRound(r.appearance.cols * s));
-      const int th = std::max(4, cvRound(r.appearance.rows * s));
-      const float mx = 0.5F * static_cast<float>(tw) + 10.0F, my = 0.5F * static_cast<float>(th) + 8.0F;
-      const cv::Rect window = to_int(
-          cv::Rect2f(r.box.x - mx, r.box.y - my, r.box.width + 2 * mx + static_cast<float>(tw) - r.box.width,
-                     r.box.height + 2 * my + static_cast<float>(th) - r.box.height),
-          size);
-      if (window.width <= tw || window.height <= th) continue;
-      cv::Mat templ;
-      cv::resize(r.appearance, templ, cv::Size(tw, th), 0, 0, cv::INTER_LINEAR);
-      cv::Mat score;
-      cv::matchTemplate(g(window), templ, score, cv::TM_CCOEFF_NORMED);
-      double hi = 0;
-      cv::Point at;
-      cv::minMaxLoc(score, nullptr, &hi, nullptr, &at);
-      if (hi > best) {
-        best = hi;
-        best_box = cv::Rect2f(static_cast<float>(window.x + at.x), static_cast<float>(window.y + at.y),
-                              static_cast<float>(tw), static_cast<float>(th));
-      }
+bool TextRegionTracker::follow(TextRegion& r, const cv::Mat& g, std::int64_t frame) const {
+  double best = -1.0;
+  cv::Rect2f best_box;
+  // An approached sign grows by up to a few percent per frame at 30 fps and drifts outwards.
+  for (const double s : {1.0, 1.03, 1.06, 1.1, 0.97}) {
+    const int tw = std::max(4, cvRound(r.appearance.cols * s));
+    const int th = std::max(4, cvRound(r.appearance.rows * s));
+    const float mx = 0.5F * static_cast<float>(tw) + 10.0F, my = 0.5F * static_cast<float>(th) + 8.0F;
+    const cv::Rect window = to_int(
+        cv::Rect2f(r.box.x - mx, r.box.y - my, r.box.width + 2 * mx + static_cast<float>(tw) - r.box.width,
+                   r.box.height + 2 * my + static_cast<float>(th) - r.box.height),
+        g.size());
+    if (window.width <= tw || window.height <= th) continue;
+    cv::Mat templ;
+    cv::resize(r.appearance, templ, cv::Size(tw, th), 0, 0, cv::INTER_LINEAR);
+    cv::Mat score;
+    cv::matchTemplate(g(window), templ, score, cv::TM_CCOEFF_NORMED);
+    double hi = 0;
+    cv::Point at;
+    cv::minMaxLoc(score, nullptr, &hi, nullptr, &at);
+    if (hi > best) {
+      best = hi;
+      best_box = cv::Rect2f(static_cast<float>(window.x + at.x), static_cast<float>(window.y + at.y),
+                            static_cast<float>(tw), static_cast<float>(th));
     }
-    if (best < config_.min_match) {
-      ++r.misses;
-      continue;
-    }
-    r.misses = 0;
-    r.box = best_box;
-    r.last_frame = frame;
-    const cv::Rect px = to_int(best_box, size);
-    if (px.width >= 4 && px.height >= 4) r.appearance = g(px).clone();
   }
+  if (best < config_.min_match) {
+    ++r.misses;
+    return false;
+  }
+  r.misses = 0;
+  r.box = best_box;
+  r.last_frame = frame;
+  const cv::Rect px = to_int(best_box, g.size());
+  if (px.width >= 4 && px.height >= 4) r.appearance = g(px).clone();
+  return true;
+}
+
+bool TextRegionTracker::gone(const TextRegion& r, cv::Size size, std::int64_t frame) const {
   const float h = static_cast<float>(size.height), w = static_cast<float>(size.width);
-  std::erase_if(regions_, [&](const TextRegion& r) {
-    const bool off = r.box.x < 1.0F || r.box.y < 1.0F || r.box.x + r.box.width > w - 1.0F ||
-                     r.box.y + r.box.height > h - 1.0F;
-    return r.misses > config_.max_misses || off || r.box.height > config_.max_height_frac * h ||
-           frame - r.created > config_.max_age_frames;
-  });
+  const bool off = r.box.x < 1.0F || r.box.y < 1.0F || r.box.x + r.box.width > w - 1.0F ||
+                   r.box.y + r.box.height > h - 1.0F;
+  return r.misses > config_.max_misses || off || r.box.height > config_.max_height_frac * h ||
+         frame - r.created > config_.max_age_frames;
+}
+
+void TextRegionTracker::update(const cv::Mat& bgr, std::int64_t frame) {
+  if (bgr.empty()) return;
+  if (regions_.empty() && config_.history_frames == 0) return;
+  const cv::Mat& g = grey(bgr, frame);
+  if (config_.history_frames > 0) {
+    history_.emplace_back(frame, g.clone());
+    while (static_cast<int>(history_.size()) > config_.history_frames) history_.pop_front();
+  }
+  for (auto& r : regions_)
+    if (r.last_frame < frame) follow(r, g, frame);  // not when created in this frame
+  std::erase_if(regions_, [&](const TextRegion& r) { return gone(r, g.size(), frame); });
 }
 
 std::optional<cv::Rect2f> TextRegionTracker::add(const cv::Mat& bgr, std::int64_t frame,
@@ -86,26 +95,33 @@ std::optional<cv::Rect2f> TextRegionTracker::add(const cv::Mat& bgr, std::int64_
   const cv::Rect2f grown(text_box.x - m, text_box.y - m, text_box.width + 2 * m, text_box.height + 2 * m);
   const cv::Rect px = to_int(grown, bgr.size());
   if (px.width < 8 || px.height < 8) return std::nullopt;
-  const cv::Rect2f box(px);
-  for (auto& r : regions_) {
-    if (box_iou(r.box, box) > 0.2 || (r.box & box).area() > 0.6F * std::min(r.box.area(), box.area())) {
-      return std::nullopt;  // already followed
-    }
+  TextRegion r;
+  r.box = cv::Rect2f(px);
+  r.kind = kind;
+  r.created = frame;
+  r.last_frame = frame;
+  cv::cvtColor(bgr(px), r.appearance, cv::COLOR_BGR2GRAY);
+  // Text of an earlier frame (a live full-frame pass reads a frame ~8 frames old) is followed through the
+  // frames since, as if it had been added then, so the region holds the sign where it is now.
+  for (const auto& [f, g] : history_) {
+    if (f <= frame) continue;
+    follow(r, g, f);
+    if (gone(r, g.size(), f)) return std::nullopt;
   }
+  if (!history_.empty() && r.last_frame < history_.back().first) return std::nullopt;  // lost on the way
+  for (const auto& other : regions_)
+    if (box_iou(other.box, r.box) > 0.2 ||
+        (other.box & r.box).area() > 0.6F * std::min(other.box.area(), r.box.area()))
+      return std::nullopt;  // already followed
   if (static_cast<int>(regions_.size()) >= config_.max_regions) {
     // Keep the freshest: drop the oldest region.
     regions_.erase(std::min_element(regions_.begin(), regions_.end(),
                                     [](const auto& a, const auto& b) { return a.created < b.created; }));
   }
-  TextRegion r;
   r.id = next_id_++;
-  r.box = box;
-  r.kind = kind;
-  r.created = frame;
-  r.last_frame = frame;
-  r.appearance = grey(bgr, frame)(px).clone();
+  const cv::Rect2f now = r.box;
   regions_.push_back(std::move(r));
-  return box;
+  return now;
 }
 
 void TextRegionTracker::drop_holding(const std::vector<cv::Rect2f>& faces) {

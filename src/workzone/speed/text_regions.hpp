@@ -6,7 +6,9 @@
 // which is what lets such a sign pass the 15-frame rule. A region is dropped when the match fails a few
 // frames in a row, when it leaves the frame or when it grows past the size of a readable sign.
 #include <cstdint>
+#include <deque>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -36,6 +38,11 @@ struct TextRegionConfig {
   // scenery in it: one confirmed a right 65 on a 332 x 187 box around an R2-1 of 52 x 70 that was tracked
   // on its own from 20 px up (unseen static seed 723), so the limit's box did not locate the sign.
   double max_hold_frac = 0.8;
+  // Frames kept (grey) so text read in an earlier frame can be followed to the current one (add). Live the
+  // full-frame pass's text is ~8 frames old when it arrives (a 240 ms pass), and a region started at that
+  // box in the current frame held whatever had come there: on a paced unseen drive one held scenery 60 px
+  // behind its sign and confirmed the sign's 65 on a box matching no sign. 0 for replays read in sync.
+  int history_frames = 0;
 };
 
 class TextRegionTracker {
@@ -44,9 +51,10 @@ class TextRegionTracker {
 
   /// Follows every region into this frame (call once per frame, before the regions are used).
   void update(const cv::Mat& bgr, std::int64_t frame);
-  /// A new region around a text group `text_box` of this frame (grown by `grow`; `grow` false: the box is
-  /// already the sign face); returns its box, or nothing when the region would be degenerate or an existing
-  /// region already covers it.
+  /// A new region around a text group `text_box` of `frame`, whose image `bgr` is (grown by `grow`; `grow`
+  /// false: the box is already the sign face); returns its box in the latest frame updated, or nothing when
+  /// the region would be degenerate, an existing region already covers it, or it was lost on the way from
+  /// an earlier `frame` (followed through the history_frames kept).
   std::optional<cv::Rect2f> add(const cv::Mat& bgr, std::int64_t frame, const cv::Rect2f& text_box,
                                 SignKind kind, bool grow = true);
   /// Stops following every region that holds one of `faces` (a detected or proposed sign face, at least
@@ -59,8 +67,13 @@ class TextRegionTracker {
   std::vector<const TextRegion*> live(std::int64_t frame) const;
 
  private:
+  // One frame's match of a region's appearance near its box; false (a miss) when none is good enough.
+  bool follow(TextRegion& region, const cv::Mat& grey, std::int64_t frame) const;
+  bool gone(const TextRegion& region, cv::Size frame_size, std::int64_t frame) const;
+
   TextRegionConfig config_;
   std::vector<TextRegion> regions_;
+  std::deque<std::pair<std::int64_t, cv::Mat>> history_;  // (frame, grey), oldest first
   cv::Mat grey_;
   std::int64_t grey_frame_ = -1;
   int next_id_ = 1;
