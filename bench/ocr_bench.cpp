@@ -6,6 +6,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "workzone/speed/ocr.hpp"
+#include "workzone/speed/sign_reader.hpp"
+#include "workzone/speed/speed_reader.hpp"
 
 namespace {
 
@@ -92,6 +94,28 @@ void BM_OcrDetect960(benchmark::State& state) {
 BENCHMARK(BM_OcrDetect960)
     ->Arg(1)
     ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
+
+// The speed stage's full-frame pass (detection, recognition of every line, grouping): the whole frame (0),
+// or the zoom window upscaled to the detector's 960 px (1), which every other pass reads instead.
+void BM_FullFramePass(benchmark::State& state) {
+  auto& ocr = shared_ocr(1);
+  if (!ocr) {
+    state.SkipWithError("PP-OCR models or ONNX Runtime missing (run scripts/setup.sh)");
+    return;
+  }
+  workzone::SignReader reader(*ocr, workzone::OcrConfig{});
+  const cv::Mat frame = frame_image();
+  const cv::Rect window =
+      state.range(0) == 1 ? workzone::zoom_window(workzone::SpeedConfig{}, frame.size()) : cv::Rect();
+  for (auto _ : state)
+    benchmark::DoNotOptimize(window.empty() ? reader.read_frame(frame) : reader.read_window(frame, window));
+}
+BENCHMARK(BM_FullFramePass)
+    ->Arg(0)
+    ->Arg(1)
     ->Unit(benchmark::kMillisecond)
     ->Repetitions(5)
     ->ReportAggregatesOnly(true);
