@@ -39,13 +39,15 @@ void see_digital_sign(SignTracker& tracker, int frames, int every, const char* l
 }
 
 /// A static sign seen frames 0-19 at x 300 and read reads[f / 4] on every 4th frame: the decisions made.
-std::vector<SignDecision> see_static_sign_read(SignTracker& tracker,
-                                               const std::array<const char*, 5>& reads) {
+std::vector<SignDecision> see_static_sign_read(SignTracker& tracker, const std::array<const char*, 5>& reads,
+                                               const std::array<float, 5>& value_confidences = {}) {
   std::vector<SignDecision> out;
   for (int f = 0; f < 20; ++f) {
     std::optional<SpeedText> r;
-    if (f % 4 == 0)
+    if (f % 4 == 0) {
       r = text(reads[static_cast<std::size_t>(f / 4)], SignColour::kWhite, SignKind::kStaticSign);
+      r->value_confidence = value_confidences[static_cast<std::size_t>(f / 4)];
+    }
     for (auto& d : tracker.update(f, {obs(300, SignKind::kStaticSign, r)})) out.push_back(d);
   }
   return out;
@@ -249,7 +251,7 @@ TEST(SignTracker, ValuesWithoutAnyLegendOnASignOfUnknownTypeAreNoLimit) {
 }
 
 // An R2-4a reads SPEED LIMIT 65 over MINIMUM 40: a crop of its lower half reads "40" alone. That value
-// was never read with the legend, so it is no vote against the 65 either.
+// was never read with the legend, so, read unsure (as here), it is no vote against the 65 either.
 TEST(SignTracker, AValueNeverReadWithTheLegendIsNoVote) {
   SignTracker tracker(two_readings());
   const std::vector<SignDecision> all =
@@ -257,6 +259,20 @@ TEST(SignTracker, AValueNeverReadWithTheLegendIsNoVote) {
   ASSERT_EQ(all.size(), 1U);
   EXPECT_EQ(all[0].value_mph, 65);
   EXPECT_EQ(all[0].reason, "static_sign tracked 17 frames, 2/2 readings agree");
+}
+
+// A glared digital 40 whose face is read as print (dev degraded seed 18): its numerals alone read 40, and
+// its face SPEED LIMIT 45. Read sure, a value never read with the legend is a reading that disagrees, and
+// 3 of 5 are short of the 80% rule; read unsure it is no vote, as on the R2-4a above.
+TEST(SignTracker, ASureValueNeverReadWithTheLegendDisagrees) {
+  const std::array<const char*, 5> reads = {"40", "45", "SPEED LIMIT 45", "45", "40"};
+  SignTracker sure(SpeedConfirmConfig{});
+  EXPECT_TRUE(see_static_sign_read(sure, reads, {0.86F, 0.9F, 0.9F, 0.9F, 0.86F}).empty());
+  SignTracker unsure(SpeedConfirmConfig{});
+  const std::vector<SignDecision> all = see_static_sign_read(unsure, reads, {0.3F, 0.9F, 0.9F, 0.9F, 0.3F});
+  ASSERT_EQ(all.size(), 1U);
+  EXPECT_EQ(all[0].value_mph, 45);
+  EXPECT_EQ(all[0].reason, "static_sign tracked 15 frames, 3/3 readings agree");
 }
 
 // A track that reads nothing of a speed sign twice in a row has most likely moved to a box beside its sign

@@ -396,6 +396,10 @@ void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<Sign
       return o.value == value && o.limit_phrase && o.cls == ReadingClass::kRegulatory;
     });
   };
+  const auto read_as_limit = [&](int value) {
+    return std::any_of(t.votes.begin(), t.votes.end(),
+                       [&](const Vote& o) { return o.value == value && o.cls == ReadingClass::kRegulatory; });
+  };
   // A bare value on a board or digital sign means a limit only if the same sign showed SPEED LIMIT (another
   // phase, or the static legend of a digital sign) and never an advisory phrase.
   auto effective = [&](const Vote& v) {
@@ -433,6 +437,19 @@ void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<Sign
   int sure_counted = 0;
   for (const auto& v : t.votes) {
     const ReadingClass cls = effective(v);
+    // A printed sign's value read without its legend, and never with it, is no vote; read sure of its
+    // value it is a reading of the sign that disagrees. A glared digital 40 whose face was read as print
+    // ("SeLO LMIT 45", and a bare "45", both sure) confirmed 45 on those 2 while its numerals alone had read
+    // 40 once sure and twice not (dev degraded seed 18, once the zoom window's region covered the face).
+    // The same value read as a limit (on an R2-1's bare numerals, say) it does not disagree with.
+    if (cls == ReadingClass::kNone && v.cls == ReadingClass::kValueOnly && !board && !is_led(t.kind) &&
+        !t.advisory_phrase && !first_digit_lost(v.value) && v.value_confidence >= config_.confident_reading &&
+        !read_as_limit(v.value)) {
+      total += 1.0;
+      ++counted;
+      ++sure_counted;
+      continue;
+    }
     if (cls == ReadingClass::kNone || cls == ReadingClass::kZoneCue) continue;
     // On a board a reading weighs what it is sure of its value: its line's confidence, or its digits' when
     // they are surer than the line ("35 MPH" at 0.88 with its digits at 0.97 was short of the one clean
