@@ -6,6 +6,7 @@
 // clip.
 #include <algorithm>
 #include <filesystem>
+#include <iostream>
 #include <optional>
 
 #include <gtest/gtest.h>
@@ -289,6 +290,41 @@ TEST(SpeedEndToEnd, EmulatedLiveTimingConfirmsNoSoonerThanSyncAndTheSameEachRun)
         << "a candidate's reading arrives after the frame it was taken from";
   }
   EXPECT_EQ(score(clip, first)["wrong_value"], 0);
+}
+
+// In a low sun's glare no detector proposes a small R2-1 (no detections here: its face joins the sky) and
+// the whole frame's text pass finds it late in its 1-2 s of legibility (unseen degraded 811's at 83 px, too
+// late for 15 frames of track). The zoom window's pass reads it from ~25 px, and its region covers the
+// face whose legend its readings see: dev degraded seed 12's glared R2-1s are confirmed 14 and 5 frames
+// sooner. Live, that text arrives a pass late, and its region starts in the frame it was read in.
+TEST(SpeedEndToEnd, GlaredSignIsConfirmedSoonerFromTheZoomWindow) {
+  REQUIRE_MODELS();
+  const synth::RenderConfig glare = synth::speed_render_preset("speed-degraded", 12);
+  ASSERT_GT(glare.glare, 0.0);
+  int sooner = 0, live = 0;
+  for (const int nth : {0, 1}) {
+    const Clip clip = render_clip("speed-degraded", 12, "r2_1", 60, nth, glare);
+    ASSERT_FALSE(clip.frames.empty());
+    // The frame the sign's value was confirmed, or -1.
+    const auto confirmed_at = [&](SpeedReaderMode mode, int window_every) -> std::int64_t {
+      SpeedConfig config;
+      config.window_every = window_every;
+      const nlohmann::json s = score(clip, run_stage(clip, mode, config, /*detections=*/false));
+      EXPECT_EQ(s["wrong_value"], 0);
+      const auto& confirmations = s["signs_detail"][0]["confirmations"];
+      return s["read"] == 1 ? confirmations[0]["frame"].get<std::int64_t>() : -1;
+    };
+    const std::int64_t windowed = confirmed_at(SpeedReaderMode::kSync, 1);
+    const std::int64_t whole_frame = confirmed_at(SpeedReaderMode::kSync, 0);
+    std::cout << "R2-1 " << nth << ": confirmed at frame " << windowed << " with the window, " << whole_frame
+              << " without\n";
+    ASSERT_GE(windowed, 0);
+    EXPECT_TRUE(whole_frame < 0 || windowed <= whole_frame);
+    if (whole_frame < 0 || windowed + 5 <= whole_frame) ++sooner;
+    live += confirmed_at(SpeedReaderMode::kEmulated, 1) >= 0 ? 1 : 0;
+  }
+  EXPECT_EQ(sooner, 2);
+  EXPECT_GE(live, 1);
 }
 
 }  // namespace

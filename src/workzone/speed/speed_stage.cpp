@@ -339,6 +339,25 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
           text_box = as_sign.front().box;
           face_box = true;
         }
+      } else if (kind == SignKind::kStaticSign && parsed.value_mph && !parsed.limit_phrase &&
+                 r.reading.lines.size() == 1 && text_box.width >= 0.9F * text_box.height &&
+                 (r.reading.colour == SignColour::kWhite || r.reading.colour == SignColour::kUnknown) &&
+                 read_image) {
+        // A white sign's value alone (the zoom window finds an R2-1's numerals from ~25 px, its legend
+        // later): its region covers the face the numerals are the lower part of, so the region's readings
+        // can see the legend. The numerals are ~0.42 of the face's height, 1.15 of theirs below its top, and
+        // centred (unseen glare drive 816's R2-1 65 at 27 and 59 px); a bare value counted only with a
+        // SPEED LIMIT read on the same sign, and still does: the face is of unknown type, or digital. A line
+        // taller than wide is not the numerals: the whole frame's pass boxed a whole 32 px sign as one
+        // line "60" (unseen static 743), and a region 2.6 times its size split the sign's track.
+        const float h = text_box.height, cx = text_box.x + 0.5F * text_box.width;
+        const cv::Rect2f face(cx - 1.0F * h, text_box.y - 1.25F * h, 2.0F * h, 2.6F * h);
+        const auto as_sign = speed_candidates({Detection{"Regulatory Sign", 1.0F, face}}, *read_image);
+        if (!as_sign.empty()) {
+          if (as_sign.front().kind == SignKind::kDigitalSign) kind = SignKind::kDigitalSign;
+          text_box = as_sign.front().box;
+          face_box = true;
+        }
       }
       const auto box =
           read_image ? regions_.add(*read_image, r.frame, text_box, kind, !face_box) : std::nullopt;
