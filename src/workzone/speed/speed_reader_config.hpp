@@ -39,7 +39,11 @@ struct SpeedConfig {
   // sign's legend lines are 3-5 px tall, under what the detector finds at the whole frame's scale, and at
   // 2x it finds them. In low-sun glare no proposal finds a sign that small (its face joins the sky), and
   // the whole frame's pass first found unseen degraded 811's R2-1 25 at 83 px, 5 frames before it left
-  // view; the window's pass reads its 25 at 32 px. 0 = never; 1 = every pass.
+  // view; the window's pass reads its 25 at 32 px. Sync, the glare drives (unseen 811/815/816, dev
+  // 12/18/20) read 4 -> 9 of 30 signs, and the 30 unseen drives of stops 21-32 119/130 either way. The price
+  // is the whole frame read half as often: boards, whose SPEED LIMIT phase that pass often finds, lost 2
+  // and gained 1 on 37 drives without glare, and a board's dot matrix upscaled 2x reads as nothing. Every
+  // pass the window (1) read 11/30 glare signs; where boards matter more than low sun, 0. 0 = never.
   int window_every = 2;
   // The window, as fractions of the frame: centred, window_width wide, from window_top down window_height
   // (clipped to the frame). On the generated drives a sign 20-50 px tall is within x 0.55-0.72, y 0.27-0.42.
