@@ -325,36 +325,33 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
       }
       cv::Rect2f text_box = r.box;
       bool face_box = false;
-      if (kind == SignKind::kStaticSign && parsed.limit_phrase && !parsed.value_mph &&
-          (r.reading.colour == SignColour::kWhite || r.reading.colour == SignColour::kUnknown) &&
-          read_image) {
-        // A white SPEED LIMIT legend without its value: the numerals (printed, or an LED panel) are below
-        // it, so the region covers the whole face, and the face's lower part tells an R2-1 from a digital
-        // sign like a detection's.
+      const bool white = r.reading.colour == SignColour::kWhite || r.reading.colour == SignColour::kUnknown;
+      std::optional<cv::Rect2f> face;  // the white sign face the text is part of
+      bool legend_read = false;
+      if (kind == SignKind::kStaticSign && white && read_image) {
         const float w = text_box.width, h = text_box.height;
-        const cv::Rect2f face(text_box.x - 0.15F * w, text_box.y - 0.25F * h, 1.3F * w, 2.7F * h);
-        const auto as_sign = speed_candidates({Detection{"Regulatory Sign", 1.0F, face}}, *read_image);
-        if (!as_sign.empty()) {
-          kind = as_sign.front().kind;
-          text_box = as_sign.front().box;
-          face_box = true;
+        if (parsed.limit_phrase && !parsed.value_mph) {
+          // A white SPEED LIMIT legend without its value: the numerals (printed, or an LED panel) are below
+          // it, so the region covers the whole face, and the face's lower part tells an R2-1 from a digital
+          // sign like a detection's.
+          face = cv::Rect2f(text_box.x - 0.15F * w, text_box.y - 0.25F * h, 1.3F * w, 2.7F * h);
+          legend_read = true;
+        } else if (parsed.value_mph && !parsed.limit_phrase && r.reading.lines.size() == 1 && w >= 0.9F * h) {
+          // A white sign's value alone (the zoom window finds an R2-1's numerals from ~25 px, its legend
+          // later): its region covers the face the numerals are the lower part of, so the region's
+          // readings can see the legend. The numerals are ~0.42 of the face's height, 1.15 of theirs below
+          // its top, and centred (unseen glare drive 816's R2-1 65 at 27 and 59 px); a bare value counted
+          // only with a SPEED LIMIT read on the same sign, and still does: the face is of unknown type, or
+          // digital. A line taller than wide is not the numerals: the whole frame's pass boxed a whole 32 px
+          // sign as one line "60" (unseen static 743), and a region 2.6 times its size split its track.
+          const float cx = text_box.x + 0.5F * w;
+          face = cv::Rect2f(cx - 1.0F * h, text_box.y - 1.25F * h, 2.0F * h, 2.6F * h);
         }
-      } else if (kind == SignKind::kStaticSign && parsed.value_mph && !parsed.limit_phrase &&
-                 r.reading.lines.size() == 1 && text_box.width >= 0.9F * text_box.height &&
-                 (r.reading.colour == SignColour::kWhite || r.reading.colour == SignColour::kUnknown) &&
-                 read_image) {
-        // A white sign's value alone (the zoom window finds an R2-1's numerals from ~25 px, its legend
-        // later): its region covers the face the numerals are the lower part of, so the region's readings
-        // can see the legend. The numerals are ~0.42 of the face's height, 1.15 of theirs below its top, and
-        // centred (unseen glare drive 816's R2-1 65 at 27 and 59 px); a bare value counted only with a
-        // SPEED LIMIT read on the same sign, and still does: the face is of unknown type, or digital. A line
-        // taller than wide is not the numerals: the whole frame's pass boxed a whole 32 px sign as one
-        // line "60" (unseen static 743), and a region 2.6 times its size split the sign's track.
-        const float h = text_box.height, cx = text_box.x + 0.5F * text_box.width;
-        const cv::Rect2f face(cx - 1.0F * h, text_box.y - 1.25F * h, 2.0F * h, 2.6F * h);
-        const auto as_sign = speed_candidates({Detection{"Regulatory Sign", 1.0F, face}}, *read_image);
+      }
+      if (face) {
+        const auto as_sign = speed_candidates({Detection{"Regulatory Sign", 1.0F, *face}}, *read_image);
         if (!as_sign.empty()) {
-          if (as_sign.front().kind == SignKind::kDigitalSign) kind = SignKind::kDigitalSign;
+          if (legend_read || as_sign.front().kind == SignKind::kDigitalSign) kind = as_sign.front().kind;
           text_box = as_sign.front().box;
           face_box = true;
         }
