@@ -198,7 +198,7 @@ TEST(SpeedReader, AWashedOutFrameInThePoolDoesNotHideTheValue) {
 
 // In a low sun's glare a small sign's face joins the sky, nothing proposes it, and the whole frame's text
 // pass first found unseen degraded 811's R2-1 at 83 px. The pass over the zoom window (upscaled 2x) reads
-// R2-1s 25-45 px tall, where the whole frame's pass reads none.
+// dev R2-1s 25-45 px tall in 12 of 15 frames, the whole frame's pass in 4.
 TEST(SpeedReader, ZoomWindowReadsASmallSignInGlare) {
   REQUIRE_MODELS();
   auto runtime = InferenceRuntime::create();
