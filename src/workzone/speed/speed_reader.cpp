@@ -184,11 +184,11 @@ SpeedReader::~SpeedReader() {
   }
 }
 
-void SpeedReader::submit(std::int64_t frame, double time_sec, const cv::Mat& native,
+bool SpeedReader::submit(std::int64_t frame, double time_sec, const cv::Mat& native,
                          const std::vector<SpeedCandidate>& candidates) {
   const std::int64_t k = sync_stats_.submitted++;
   const cv::Size size = native.size();
-  if (native.empty()) return;
+  if (native.empty()) return false;
 
   // LED history every frame (cheap: a few small crops), so a pass has consecutive frames to pool.
   std::vector<int> led_of(candidates.size(), -1);
@@ -250,7 +250,7 @@ void SpeedReader::submit(std::int64_t frame, double time_sec, const cv::Mat& nat
       last_full_time_ = now;
     }
   }
-  if (!candidates_due && !full_due) return;
+  if (!candidates_due && !full_due) return false;
 
   Job job;
   job.frame = frame;
@@ -286,18 +286,17 @@ void SpeedReader::submit(std::int64_t frame, double time_sec, const cv::Mat& nat
       job.full_window = zoom_window(config_, native.size());
     job.full_frame = native.clone();
     job.full_frame_index = frame;
-    last_full_pass_frame_ = frame;
     job.full_frame_time = time_sec;
   }
-  if (job.items.empty() && job.full_frame.empty()) return;
+  if (job.items.empty() && job.full_frame.empty()) return false;
 
   if (mode_ == SpeedReaderMode::kSync) {
     run_job(job, *reader_, ready_, sync_stats_);
-    return;
+    return full_due;
   }
   if (mode_ == SpeedReaderMode::kEmulated) {
     submit_emulated(job, time_sec);
-    return;
+    return full_due;
   }
   // A job still waiting for its worker is replaced: the fresher frame is the one worth reading.
   const auto post = [](Worker& w, Job posted) {
@@ -319,6 +318,7 @@ void SpeedReader::submit(std::int64_t frame, double time_sec, const cv::Mat& nat
     post(*full_worker_, std::move(full));
   }
   if (!job.items.empty()) post(*candidate_worker_, std::move(job));
+  return full_due;
 }
 
 void SpeedReader::submit_emulated(Job& job, double time_sec) {

@@ -101,8 +101,9 @@ class SpeedReader {
 
   /// Hands over one frame. Copies what it needs (crops of the candidates, the whole frame only when a
   /// full-frame pass is due), so `native_frame` may be reused right after. Async: never blocks; a job still
-  /// waiting for the worker is replaced. Sync: reads inline when this frame is due.
-  void submit(std::int64_t frame, double time_sec, const cv::Mat& native_frame,
+  /// waiting for the worker is replaced. Sync: reads inline when this frame is due. True when this frame
+  /// was given to a full-frame pass (its readings, later, carry this frame's number).
+  bool submit(std::int64_t frame, double time_sec, const cv::Mat& native_frame,
               const std::vector<SpeedCandidate>& candidates);
   /// Readings finished since the last poll, oldest first. Emulated: those finished by `now_sec` (media time;
   /// the default, after the last frame, takes all).
@@ -112,8 +113,6 @@ class SpeedReader {
   void drain();
 
   SpeedReaderMode mode() const { return mode_; }
-  /// The latest frame given to a full-frame pass (-1: none yet).
-  std::int64_t last_full_pass_frame() const { return last_full_pass_frame_; }
   SpeedReaderStats stats() const;
 
   struct Job;
@@ -144,7 +143,6 @@ class SpeedReader {
   std::vector<LedHistory> led_;
   double last_full_time_ = -1e9;
   std::int64_t full_passes_posted_ = 0;  // numbers the full-frame passes, for SpeedConfig::window_every
-  std::int64_t last_full_pass_frame_ = -1;
   // Async only: candidates at ocr_hz, and the full frame at full_frame_hz (none when it is 0).
   std::unique_ptr<Worker> candidate_worker_;
   std::unique_ptr<Worker> full_worker_;

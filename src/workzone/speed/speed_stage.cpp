@@ -165,9 +165,8 @@ SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image,
   time_sec_ = p.time_sec;
   candidates_ = candidates;
   const auto submit = [&] {
-    reader_->submit(p.frame, p.time_sec, image, candidates);
-    if (reader_->mode() != SpeedReaderMode::kSync && reader_->last_full_pass_frame() == p.frame)
-      full_pass_frames_[p.frame] = image.clone();
+    const bool full_pass = reader_->submit(p.frame, p.time_sec, image, candidates);
+    if (full_pass && reader_->mode() != SpeedReaderMode::kSync) full_pass_frames_[p.frame] = image.clone();
     std::erase_if(full_pass_frames_, [&](const auto& kv) { return p.frame - kv.first > 90; });
   };
   if (reader_->mode() == SpeedReaderMode::kSync || config_.live_skip_after_empty_reads == 0) {
@@ -298,17 +297,21 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
     // A late full-frame reading's box is where its text was when its frame was read: what overlaps that
     // box now is something else (the sign has moved on), so it starts a region from that frame instead.
     const bool late_full = r.full_frame && r.frame < p.frame;
-    int best = -1;
-    double best_iou = r.full_frame ? 0.05 : 0.2;
-    for (std::size_t i = 0; !late_full && i < obs.size(); ++i) {
-      if (!r.full_frame && obs[i].kind != r.kind) continue;
-      // Text the full-frame pass found where only a predicted box is starts a region below: a proposal for
-      // the frames to come, which the predicted box is not. Taken by the predicted box instead, unseen
-      // degraded 793's night R2-1 60 lost the region that kept it in view, and was not confirmed.
-      if (r.full_frame && obs[i].predicted_in) continue;
-      const double v = box_iou(r.box, obs[i].box);
-      if (v > best_iou) best = static_cast<int>(i), best_iou = v;
-    }
+    // The observation of this frame that `box` overlaps most (-1: none above `min_iou`).
+    const auto overlapped = [&](const cv::Rect2f& box, double min_iou) {
+      int best = -1;
+      for (std::size_t i = 0; i < obs.size(); ++i) {
+        if (!r.full_frame && obs[i].kind != r.kind) continue;
+        // Text the full-frame pass found where only a predicted box is starts a region below: a proposal
+        // for the frames to come, which the predicted box is not. Taken by the predicted box instead, unseen
+        // degraded 793's night R2-1 60 lost the region that kept it in view, and was not confirmed.
+        if (r.full_frame && obs[i].predicted_in) continue;
+        const double v = box_iou(box, obs[i].box);
+        if (v > min_iou) best = static_cast<int>(i), min_iou = v;
+      }
+      return best;
+    };
+    const int best = late_full ? -1 : overlapped(r.box, r.full_frame ? 0.05 : 0.2);
     if (best >= 0) {
       reading_obs.back() = best;
       attach(static_cast<std::size_t>(best), r);
@@ -359,12 +362,7 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
       const auto box =
           read_image ? regions_.add(*read_image, r.frame, text_box, kind, !face_box) : std::nullopt;
       // Followed to this frame, late text may be on a sign a detection has found since: it is read there.
-      int now_on = -1;
-      double now_iou = 0.05;
-      for (std::size_t i = 0; box && late_full && i < obs.size(); ++i) {
-        const double v = obs[i].predicted_in ? 0.0 : box_iou(*box, obs[i].box);
-        if (v > now_iou) now_on = static_cast<int>(i), now_iou = v;
-      }
+      const int now_on = box && late_full ? overlapped(*box, 0.05) : -1;
       if (now_on >= 0) {
         reading_obs.back() = now_on;
         attach(static_cast<std::size_t>(now_on), r);

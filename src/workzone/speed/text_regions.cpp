@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <utility>
 
 #include <opencv2/imgproc.hpp>
 
@@ -20,10 +21,13 @@ cv::Rect to_int(const cv::Rect2f& r, cv::Size frame) {
 
 const cv::Mat& TextRegionTracker::grey(const cv::Mat& bgr, std::int64_t frame) {
   if (grey_frame_ != frame || grey_.size() != bgr.size()) {
+    // A new buffer every frame, never written again: the history shares it instead of copying it.
+    cv::Mat g;
     if (bgr.channels() == 3)
-      cv::cvtColor(bgr, grey_, cv::COLOR_BGR2GRAY);
+      cv::cvtColor(bgr, g, cv::COLOR_BGR2GRAY);
     else
-      grey_ = bgr.clone();
+      g = bgr.clone();
+    grey_ = std::move(g);
     grey_frame_ = frame;
   }
   return grey_;
@@ -80,7 +84,7 @@ void TextRegionTracker::update(const cv::Mat& bgr, std::int64_t frame) {
   if (regions_.empty() && config_.history_frames == 0) return;
   const cv::Mat& g = grey(bgr, frame);
   if (config_.history_frames > 0) {
-    history_.emplace_back(frame, g.clone());
+    history_.emplace_back(frame, g);
     while (static_cast<int>(history_.size()) > config_.history_frames) history_.pop_front();
   }
   for (auto& r : regions_)
