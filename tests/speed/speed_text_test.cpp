@@ -93,6 +93,15 @@ INSTANTIATE_TEST_SUITE_P(
         Golden{"sEro UMIT 30", W, DG, ReadingClass::kRegulatory, 30},
         Golden{"LUMIT 45", W, DG, ReadingClass::kRegulatory, 45},
         Golden{"MINIMUM 45", W, DG, ReadingClass::kNone, 0},
+        // A glared R2-1's small legend: LIMIT's thin last letters lost, or read as one glyph.
+        Golden{"PEEO LIMT 60", W, ST, ReadingClass::kRegulatory, 60},
+        Golden{"SPEED LIME 55 TNC", W, ST, ReadingClass::kRegulatory, 55},
+        Golden{"SPEED LIM 35", W, ST, ReadingClass::kRegulatory, 35},
+        Golden{"SPEED LIMI 40", U, UK, ReadingClass::kRegulatory, 40},
+        Golden{"SPEEDLIM45", U, UK, ReadingClass::kRegulatory, 45},
+        Golden{"LIME 55", U, UK, ReadingClass::kValueOnly, 55},  // no SPEED: a word, not the legend
+        Golden{"SPEED LIMESTONE 45", U, UK, ReadingClass::kValueOnly, 45},  // a longer word is not LIMIT
+        Golden{"SPEED LIME 45 AHEAD", W, ST, ReadingClass::kPending, 45},
         // Pending (W3-5).
         Golden{"SPEED LIMIT 45 AHEAD", Y, ST, ReadingClass::kPending, 45},
         Golden{"SPEED LIMIT 45 AHEAD", W, ST, ReadingClass::kPending, 45},

@@ -134,6 +134,8 @@ constexpr std::array kKeywords{
     Keyword{"LUMIT", kLimit},  // the I of a small LIMIT legend read as U
     Keyword{"UMIT", kLimit},   // its L read as U (and its I lost): no other word looks like either
     Keyword{"LMIT", kLimit},   // its I lost (a dot-pitch blur of the legend of a digital sign 40-50 px tall)
+    Keyword{"LIMT",
+            kLimit},  // its other I lost (a glared R2-1's legend: unseen glare drive 815's "PEEO LIMT 60")
     Keyword{"AHEAD", kAhead},
     Keyword{"MILES", kDistance},
     Keyword{"NIGHT", kNight},
@@ -208,6 +210,9 @@ class Scanner {
         const std::size_t slack = pass == 1 ? (m >= 11 ? 2 : 1) : 0;
         while (find(key, kw.id, slack)) {
         }
+        if (pass == 1 && kw.id == kSpeedLimit && kw.text == std::string_view("SPEEDLIMIT"))
+          while (find_truncated(key, /*keep=*/8, kw.id)) {
+          }
       }
     }
   }
@@ -288,10 +293,35 @@ class Scanner {
       }
     }
     if (best < 0) return false;
-    const auto index = static_cast<int>(spans_.size());
-    spans_.push_back({best_b, best_e, id, 0});
-    for (std::size_t k = best_b; k < best_e; ++k) owner_[k] = index;
+    claim(best_b, best_e, id);
     return true;
+  }
+
+  // A small legend's LIMIT loses its thin last letters, or reads them as one glyph: glared R2-1s 60-120 px
+  // tall read "SPEED LIME 55" (unseen glare drive 811) and "SPEED LIM 35" (815), which the misspelling pass
+  // cannot take (its match must end on the keyword's last letter). The phrase's first `keep` letters are
+  // believed from the start of a word to its end, with at most one letter more; no other legend begins so.
+  bool find_truncated(const std::string& key, std::size_t keep, Kw id) {
+    const std::string_view prefix(key.data(), keep);
+    const std::size_t n = canon_.size();
+    for (std::size_t b = 0; b + keep <= n; ++b) {
+      if (!boundary_[b] || std::string_view(canon_).substr(b, keep) != prefix) continue;
+      for (std::size_t e = b + keep; e <= std::min(n, b + keep + 1); ++e) {
+        if (e > b + keep && is_digit(e - 1)) break;  // the value, glued on
+        if (!free_range(b, e)) break;
+        if (boundary_[e] || is_digit(e)) {
+          claim(b, e, id);
+          return true;
+        }
+      }
+    }
+    return false;
+  }
+
+  void claim(std::size_t b, std::size_t e, Kw id) {
+    const auto index = static_cast<int>(spans_.size());
+    spans_.push_back({b, e, id, 0});
+    for (std::size_t k = b; k < e; ++k) owner_[k] = index;
   }
 
   Kw neighbour(std::size_t b, std::size_t e, bool before) const {
