@@ -59,6 +59,44 @@ TEST(SpeedCandidates, DigitalSignInGlareIsADigitalSign) {
   EXPECT_GE(static_r2_1, 10);
 }
 
+/// Frames of the last 60 in which the face of the first `kind` sign of `preset` seed 11, at least 30 px tall
+/// and in a low sun's glare, has estimate_text_colour `colour`; and how many frames were looked at.
+std::pair<int, int> glared_text_colours(const char* preset, const char* kind, SignColour colour) {
+  const Clip clip =
+      render_clip(preset, 11, kind, 60, 0, {.noise_std = 5.0, .jpeg_quality = 60, .glare = 0.8});
+  std::pair<int, int> hits_looked{0, 0};
+  const auto first =
+      clip.sign["last_frame"].get<std::int64_t>() - static_cast<std::int64_t>(clip.frames.size()) + 1;
+  for (std::size_t i = 0; i < clip.frames.size(); ++i) {
+    const cv::Rect2f box = truth_box(clip.sign, first + static_cast<std::int64_t>(i));
+    if (box.height < 30.0F) continue;
+    // The text and a margin, as the full-frame pass's groups see it: the face without its housing.
+    const cv::Rect inner = cv::Rect(cv::Rect2f(box.x + 0.12F * box.width, box.y + 0.15F * box.height,
+                                               0.76F * box.width, 0.7F * box.height)) &
+                           cv::Rect(0, 0, clip.frames[i].cols, clip.frames[i].rows);
+    ++hits_looked.second;
+    hits_looked.first += estimate_text_colour(clip.frames[i](inner)) == colour;
+  }
+  return hits_looked;
+}
+
+// Glare washes a board's dark face to a light grey, which the colour test calls white, and the board's text
+// was read as a printed sign's; its lit text, the bright and tinted minority, makes it a board again. A
+// glared R2-1's face is its bright majority, and a yellow plaque's is saturated.
+TEST(SignColour, TextOnAGlaredBoardIsOnABoard) {
+  const auto [board_dark, board_frames] =
+      glared_text_colours("speed-board", "message_board", SignColour::kDark);
+  EXPECT_GE(board_frames, 10);
+  EXPECT_GE(board_dark, 3 * board_frames / 4) << board_dark << " of " << board_frames;
+  const auto [r2_1_dark, r2_1_frames] = glared_text_colours("speed-static", "r2_1", SignColour::kDark);
+  EXPECT_GE(r2_1_frames, 10);
+  EXPECT_EQ(r2_1_dark, 0);
+  const auto [plaque_dark, plaque_frames] =
+      glared_text_colours("speed-mixed", "advisory_plaque", SignColour::kDark);
+  EXPECT_GE(plaque_frames, 5);
+  EXPECT_EQ(plaque_dark, 0);
+}
+
 TEST(SpeedCandidates, DarkLowerHalfMakesADigitalSign) {
   cv::Mat frame(200, 300, CV_8UC3, cv::Scalar(90, 120, 90));
   cv::rectangle(frame, cv::Rect(20, 20, 60, 90), cv::Scalar(245, 245, 245), cv::FILLED);  // printed R2-1

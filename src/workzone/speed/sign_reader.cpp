@@ -248,6 +248,30 @@ std::vector<cv::Rect> led_text_lines(const cv::Mat& crop) {
   return lines;
 }
 
+// Lit text on a board's face washed grey by low sun: the sign colour test sees a light, unsaturated region
+// and says white, and the board's text is read as a printed sign's (unseen glare drive 811's board 45: its
+// "45 MPH" phase read twice at 0.92-0.96 and its SPEED LIMIT five times, and nothing confirmed). Its polarity
+// tells it apart: a board's lit strokes are the bright minority (at most 0.35 of the region above Otsu's
+// threshold), tinted, over a light grey face; a printed sign's bright pixels are its face, and its dark ones
+// its text. On the full-frame readings of 6 drives (daylight, night, glare): glared boards' text 0.17-0.31 of
+// the region at saturation 28-48 over a face of grey 139-179 and saturation 12-23; the white signs with as
+// few bright pixels (night, a far sign among scenery) at saturation 12-21 over grey 41-83; yellow plaques and
+// every other white sign 0.42-0.76 bright.
+bool washed_led_text(const cv::Mat& bgr) {
+  if (bgr.empty() || bgr.channels() != 3) return false;
+  cv::Mat grey, hsv, lit;
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
+  cv::threshold(grey, lit, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  const int n = cv::countNonZero(lit);
+  if (n == 0 || n > 0.35 * static_cast<double>(lit.total())) return false;
+  const cv::Mat face = ~lit;
+  const double lit_saturation = cv::mean(hsv, lit)[1], face_saturation = cv::mean(hsv, face)[1];
+  const double lit_grey = cv::mean(grey, lit)[0], face_grey = cv::mean(grey, face)[0];
+  return lit_saturation >= 25.0 && face_grey >= 110.0 && face_saturation < 40.0 &&
+         lit_grey - face_grey >= 40.0;
+}
+
 }  // namespace
 
 SignColour estimate_sign_colour(const cv::Mat& bgr) {
@@ -279,6 +303,13 @@ SignColour estimate_sign_colour(const cv::Mat& bgr) {
   if (best < total / 4) return SignColour::kUnknown;
   if (best == white) return SignColour::kWhite;
   return best == yellow ? SignColour::kYellow : SignColour::kOrange;
+}
+
+SignColour estimate_text_colour(const cv::Mat& bgr) {
+  const SignColour colour = estimate_sign_colour(bgr);
+  if ((colour == SignColour::kWhite || colour == SignColour::kUnknown) && washed_led_text(bgr))
+    return SignColour::kDark;
+  return colour;
 }
 
 std::vector<std::vector<std::size_t>> group_sign_lines(const std::vector<TextLine>& lines) {
@@ -417,7 +448,7 @@ std::vector<SignReading> group_readings(const cv::Mat& bgr, const std::vector<Te
     const cv::Rect region = cv::Rect(cv::Rect2f(bounds.x - margin, bounds.y - margin,
                                                 bounds.width + 2 * margin, bounds.height + 2 * margin)) &
                             frame;
-    const SignColour colour = region.area() > 0 ? estimate_sign_colour(bgr(region)) : SignColour::kUnknown;
+    const SignColour colour = region.area() > 0 ? estimate_text_colour(bgr(region)) : SignColour::kUnknown;
     const bool in_band = bounds.y + bounds.height < 0.12F * static_cast<float>(bgr.rows) ||
                          bounds.y > 0.88F * static_cast<float>(bgr.rows);
     const bool sign_colour =

@@ -29,6 +29,10 @@ SignReading make_reading(std::vector<TextLine> lines, const TextContext& context
 /// Dominant background colour of a sign region, ignoring dark (text) pixels: white regulatory, yellow or
 /// orange warning, or dark (LED boards).
 SignColour estimate_sign_colour(const cv::Mat& bgr_region);
+/// The colour of the sign a group of text lines found in a frame is on (`bgr_region`: the lines and a
+/// margin): estimate_sign_colour, except that lit text on an LED board's face washed grey by glare is dark
+/// (an LED board), though the face looks white.
+SignColour estimate_text_colour(const cv::Mat& bgr_region);
 
 /// Groups text lines stacked like the lines of one sign (overlapping columns, small vertical gaps).
 std::vector<std::vector<std::size_t>> group_sign_lines(const std::vector<TextLine>& lines);
