@@ -79,6 +79,32 @@ TEST(SignTracker, ConfirmsStaticSignAfterFifteenFramesWithAgreement) {
   EXPECT_EQ(tracker.track_count(), 1U);
 }
 
+// A sign found late by the full-frame pass, whose text region was followed back 8 frames, has been tracked
+// since then: its third agreeing reading (frame 108) confirms it, where it would wait for the 15th frame of
+// its own track (114).
+TEST(SignTracker, ASignFollowedBackHasBeenTrackedSinceThen) {
+  const auto confirm = [](std::optional<std::int64_t> seen_since) {
+    SignTracker tracker(SpeedConfirmConfig{});
+    std::vector<SignDecision> all;
+    for (int f = 100; f < 120; ++f) {
+      std::optional<SpeedText> r;
+      if (f % 3 == 0) r = text("SPEED LIMIT 45", SignColour::kWhite, SignKind::kStaticSign);
+      SignObservation o = obs(300.0F + 2.0F * static_cast<float>(f - 100), SignKind::kStaticSign, r);
+      if (f == 100) o.seen_since = seen_since;
+      for (auto& d : tracker.update(f, {o})) all.push_back(d);
+    }
+    return all;
+  };
+  const std::vector<SignDecision> followed = confirm(92);
+  ASSERT_EQ(followed.size(), 1U);
+  EXPECT_EQ(followed[0].value_mph, 45);
+  EXPECT_EQ(followed[0].frame, 108);
+  EXPECT_EQ(followed[0].reason, "static_sign tracked 17 frames, 3/3 readings agree");
+  const std::vector<SignDecision> own = confirm(std::nullopt);
+  ASSERT_EQ(own.size(), 1U);
+  EXPECT_EQ(own[0].frame, 114);
+}
+
 // Two boxes near a sign's track, neither overlapping it enough: a silent false detection a little closer
 // to where the track expected the sign, and the sign's own box reading the track's value again. The
 // reading keeps the sign's identity.

@@ -23,7 +23,7 @@ TEST(TextRegionTracker, FollowsItsRegionIntoTheNextFrame) {
   const auto box =
       regions.add(frame_with_block({400, 200}), 0, cv::Rect2f(420, 215, 80, 40), SignKind::kStaticSign);
   ASSERT_TRUE(box.has_value());
-  const cv::Rect2f was = *box;
+  const cv::Rect2f was = box->box;
   regions.update(frame_with_block({406, 203}), 1);
   ASSERT_EQ(regions.live(1).size(), 1U);
   EXPECT_NEAR(regions.live(1).front()->box.x, was.x + 6, 1.5);
@@ -43,11 +43,11 @@ TEST(TextRegionTracker, LateTextIsFollowedToWhereItIsNow) {
   const auto box = regions.add(then, 0, cv::Rect2f(420, 215, 80, 40), SignKind::kStaticSign);
   ASSERT_TRUE(box.has_value());
   const float margin = static_cast<float>(config.grow) * 40.0F;
-  EXPECT_NEAR(box->x, 420 - margin + 48, 1.5);
-  EXPECT_NEAR(box->y, 215 - margin + 24, 1.5);
+  EXPECT_NEAR(box->box.x, 420 - margin + 48, 1.5);
+  EXPECT_NEAR(box->box.y, 215 - margin + 24, 1.5);
   regions.update(frame_with_block(at(9)), 9);
   ASSERT_EQ(regions.live(9).size(), 1U);
-  EXPECT_NEAR(regions.live(9).front()->box.x, box->x + 6, 1.5);
+  EXPECT_NEAR(regions.live(9).front()->box.x, box->box.x + 6, 1.5);
 
   // Text whose sign is gone from the frames since starts no region.
   TextRegionTracker lost(config);
@@ -56,14 +56,37 @@ TEST(TextRegionTracker, LateTextIsFollowedToWhereItIsNow) {
   EXPECT_FALSE(lost.add(then, 0, cv::Rect2f(420, 215, 80, 40), SignKind::kStaticSign).has_value());
 }
 
+// The full-frame pass reads a sign in one frame of ten: the sign was there in the frames before, and the
+// region is followed back through them while it matches, to the first frame its sign was in view.
+TEST(TextRegionTracker, TextIsFollowedBackToTheFramesItsSignWasInBefore) {
+  TextRegionConfig config;
+  config.history_frames = 30;
+  const auto at = [](int k) { return cv::Point(400 + 6 * k, 200 + 3 * k); };
+  const cv::Mat empty(540, 960, CV_8UC3, cv::Scalar(90, 90, 90));
+  for (const int appears : {0, 4}) {
+    TextRegionTracker regions(config);
+    for (int k = 0; k <= 10; ++k) regions.update(k < appears ? empty : frame_with_block(at(k)), k);
+    const auto region = regions.add(frame_with_block(at(10)), 10, cv::Rect2f(420 + 60, 215 + 30, 80, 40),
+                                    SignKind::kStaticSign);
+    ASSERT_TRUE(region.has_value());
+    EXPECT_EQ(region->seen_since, appears);
+  }
+  // Without the frames kept, it was seen since it was read.
+  TextRegionTracker none;
+  const auto region =
+      none.add(frame_with_block(at(10)), 10, cv::Rect2f(480, 245, 80, 40), SignKind::kStaticSign);
+  ASSERT_TRUE(region.has_value());
+  EXPECT_EQ(region->seen_since, 10);
+}
+
 // A region that has come to hold a sign face tracked on its own is dropped; one that is about the face, or
 // only overlaps it, is kept.
 TEST(TextRegionTracker, DropsARegionHoldingASignFaceWithRoomToSpare) {
   const cv::Mat frame = frame_with_block({400, 200});
   const auto make = [&](TextRegionTracker& regions) {
-    const auto box = regions.add(frame, 0, cv::Rect2f(420, 215, 80, 40), SignKind::kStaticSign);
-    EXPECT_TRUE(box.has_value());
-    return box.value_or(cv::Rect2f());
+    const auto region = regions.add(frame, 0, cv::Rect2f(420, 215, 80, 40), SignKind::kStaticSign);
+    EXPECT_TRUE(region.has_value());
+    return region ? region->box : cv::Rect2f();
   };
   {
     TextRegionTracker regions;
@@ -92,10 +115,11 @@ TEST(TextRegionTracker, KeepsABoardRegionHoldingASmallFace) {
   const cv::Mat frame = frame_with_block({400, 200});
   for (const SignKind kind : {SignKind::kMessageBoard, SignKind::kStaticSign}) {
     TextRegionTracker regions;
-    const auto r = regions.add(frame, 0, cv::Rect2f(420, 215, 80, 40), kind);
-    ASSERT_TRUE(r.has_value());
+    const auto region = regions.add(frame, 0, cv::Rect2f(420, 215, 80, 40), kind);
+    ASSERT_TRUE(region.has_value());
+    const cv::Rect2f& r = region->box;
     regions.drop_holding(
-        {cv::Rect2f(r->x + 0.6F * r->width, r->y + 0.4F * r->height, 0.15F * r->width, 0.25F * r->height)});
+        {cv::Rect2f(r.x + 0.6F * r.width, r.y + 0.4F * r.height, 0.15F * r.width, 0.25F * r.height)});
     EXPECT_EQ(regions.regions().size(), kind == SignKind::kMessageBoard ? 1U : 0U);
   }
 }

@@ -224,6 +224,7 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     m.frame = frame;
     t.last_frame = frame;
     if (new_frame || t.seen_frames.empty()) t.seen_frames.push_back(frame);
+    if (obs.seen_since && (!t.seen_since || *obs.seen_since < *t.seen_since)) t.seen_since = obs.seen_since;
     record_reading(t, obs);
     decide(static_cast<std::size_t>(assigned[o]), frame, out);
   }
@@ -302,6 +303,8 @@ int SignTracker::tracked_frames(const Track& t) const {
     const std::int64_t step = t.seen_frames[k] - t.seen_frames[k - 1];
     n += step - 1 <= config_.coast_frames ? static_cast<int>(step) : 1;
   }
+  if (n > 0 && t.seen_since && *t.seen_since < t.seen_frames.front())
+    n += static_cast<int>(t.seen_frames.front() - *t.seen_since);
   return n;
 }
 
@@ -370,6 +373,8 @@ void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<Sign
       for (std::size_t kind = 0; kind < p.face_frames.size(); ++kind)
         p.face_frames[kind] += other.face_frames[kind];
       p.seen_frames.insert(p.seen_frames.end(), other.seen_frames.begin(), other.seen_frames.end());
+      if (other.seen_since && (!p.seen_since || *other.seen_since < *p.seen_since))
+        p.seen_since = other.seen_since;
       for (const auto& [cls, value] : other.decided) p.decided.emplace(cls, value);
     }
     std::sort(p.seen_frames.begin(), p.seen_frames.end());

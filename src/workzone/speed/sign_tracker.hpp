@@ -35,6 +35,9 @@ struct SignObservation {
   // With read_for_track: the frame the reading's crop is from, where `box` is the sign's box (a late
   // reading's own frame). Without it, the reading is of the frame it is observed in.
   std::optional<std::int64_t> read_in = std::nullopt;
+  // A sign the full-frame pass found late: the earliest frame its text region was followed back to
+  // (TextRegion::seen_since). The track it starts or continues has tracked the sign since then.
+  std::optional<std::int64_t> seen_since = std::nullopt;
 };
 
 /// A track's confirmed meaning, emitted once per track and class.
@@ -132,11 +135,12 @@ class SignTracker {
     // The sign's identity across tracks: a track started where another had just been seen is of the other's
     // family, and their readings are pooled when they agree (decide()).
     int family = 0;
-    std::vector<std::int64_t> seen_frames;  // the frames the sign was seen in, ascending
+    std::vector<std::int64_t> seen_frames;   // the frames the sign was seen in, ascending
+    std::optional<std::int64_t> seen_since;  // SignObservation::seen_since, the earliest given
     int frames() const { return static_cast<int>(seen_frames.size()); }
   };
-  // The frames a track has tracked its sign: those it was seen in, and the gaps of up to coast_frames
-  // between them.
+  // The frames a track has tracked its sign: those it was seen in, the gaps of up to coast_frames between
+  // them, and those before its first that its text region was followed back through.
   int tracked_frames(const Track& t) const;
   void decide(std::size_t track, std::int64_t frame, std::vector<SignDecision>& out);
   // The sign type a confirmed limit is reported with: the track's kind, except that a digital track whose

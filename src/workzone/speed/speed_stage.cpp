@@ -85,20 +85,20 @@ FrameVote frame_vote(const SpeedText& kept, float kept_confidence, const SpeedTe
 
 namespace {
 
-TextRegionConfig region_config(SpeedReaderMode mode) {
+TextRegionConfig region_config() {
   TextRegionConfig c;
-  // A live full-frame reading arrives a pass (~8 frames) late, or two when the worker was busy.
-  if (mode != SpeedReaderMode::kSync) c.history_frames = 30;
+  // A live full-frame reading arrives a pass (~8 frames) late, or two when the worker was busy; and live or
+  // replayed, text the pass finds is followed back to the frames its sign was in before. Followed back,
+  // signs on the 6 glare drives (unseen 811/815/816, dev 12/18/20) read 14/30 -> 20/30 replayed, none
+  // wrong; the 30 unseen drives and the fresh non-glare ones read the same signs at the same frames.
+  c.history_frames = 30;
   return c;
 }
 
 }  // namespace
 
 SpeedStage::SpeedStage(std::unique_ptr<SpeedReader> reader, const SpeedConfig& config)
-    : reader_(std::move(reader)),
-      config_(config),
-      regions_(region_config(reader_->mode())),
-      tracker_(config.confirm) {}
+    : reader_(std::move(reader)), config_(config), regions_(region_config()), tracker_(config.confirm) {}
 
 SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image, ZoneState zone) {
   std::vector<SpeedCandidate> candidates = speed_candidates(p.detections, image);
@@ -359,16 +359,17 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
           face_box = true;
         }
       }
-      const auto box =
+      const auto region =
           read_image ? regions_.add(*read_image, r.frame, text_box, kind, !face_box) : std::nullopt;
       // Followed to this frame, late text may be on a sign a detection has found since: it is read there.
-      const int now_on = box && late_full ? overlapped(*box, 0.05) : -1;
+      const int now_on = region && late_full ? overlapped(region->box, 0.05) : -1;
       if (now_on >= 0) {
         reading_obs.back() = now_on;
         attach(static_cast<std::size_t>(now_on), r);
-      } else if (box) {
+      } else if (region) {
         reading_obs.back() = static_cast<int>(obs.size());
-        obs.push_back({*box, kind, parsed, r.reading.confidence});
+        obs.push_back({region->box, kind, parsed, r.reading.confidence});
+        if (region->seen_since < r.frame) obs.back().seen_since = region->seen_since;
       } else if (!late_full) {
         reading_obs.back() = static_cast<int>(obs.size());
         obs.push_back({r.box, SignKind::kUnknown, parsed, r.reading.confidence});

@@ -92,7 +92,7 @@ void TextRegionTracker::update(const cv::Mat& bgr, std::int64_t frame) {
   std::erase_if(regions_, [&](const TextRegion& r) { return gone(r, g.size(), frame); });
 }
 
-std::optional<cv::Rect2f> TextRegionTracker::add(const cv::Mat& bgr, std::int64_t frame,
+std::optional<TextRegion> TextRegionTracker::add(const cv::Mat& bgr, std::int64_t frame,
                                                  const cv::Rect2f& text_box, SignKind kind, bool grow) {
   if (bgr.empty() || text_box.height < 2 || text_box.width < 2) return std::nullopt;
   const float m = grow ? static_cast<float>(config_.grow) * text_box.height : 0.0F;
@@ -105,6 +105,18 @@ std::optional<cv::Rect2f> TextRegionTracker::add(const cv::Mat& bgr, std::int64_
   r.created = frame;
   r.last_frame = frame;
   cv::cvtColor(bgr(px), r.appearance, cv::COLOR_BGR2GRAY);
+  // The sign was there before its text was read (the full-frame pass runs every 10th frame, and finds a
+  // small or glared sign late): followed back frame by frame while it matches.
+  r.seen_since = frame;
+  TextRegion back = r;
+  for (auto it = history_.rbegin(); it != history_.rend(); ++it) {
+    const auto& [f, g] = *it;
+    if (f >= frame) continue;
+    // Under 10 px a template matches noise as well as a sign.
+    if (f != r.seen_since - 1 || !follow(back, g, f) || gone(back, g.size(), f) || back.box.height < 10.0F)
+      break;
+    r.seen_since = f;
+  }
   // Text of an earlier frame (a live full-frame pass reads a frame ~8 frames old) is followed through the
   // frames since, as if it had been added then, so the region holds the sign where it is now.
   for (const auto& [f, g] : history_) {
@@ -123,9 +135,8 @@ std::optional<cv::Rect2f> TextRegionTracker::add(const cv::Mat& bgr, std::int64_
                                     [](const auto& a, const auto& b) { return a.created < b.created; }));
   }
   r.id = next_id_++;
-  const cv::Rect2f now = r.box;
-  regions_.push_back(std::move(r));
-  return now;
+  regions_.push_back(r);
+  return r;
 }
 
 void TextRegionTracker::drop_holding(const std::vector<cv::Rect2f>& faces) {

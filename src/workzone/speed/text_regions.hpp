@@ -25,6 +25,9 @@ struct TextRegion {
   std::int64_t last_frame = 0;  // last frame the region was found
   int misses = 0;               // consecutive frames without a match
   cv::Mat appearance;           // grey pixels of `box` when last found
+  // The earliest frame its text was followed back to when it was added (TextRegionTracker::add): its sign
+  // was there, unproposed and unread, from then on.
+  std::int64_t seen_since = 0;
 };
 
 struct TextRegionConfig {
@@ -38,10 +41,13 @@ struct TextRegionConfig {
   // scenery in it: one confirmed a right 65 on a 332 x 187 box around an R2-1 of 52 x 70 that was tracked
   // on its own from 20 px up (unseen static seed 723), so the limit's box did not locate the sign.
   double max_hold_frac = 0.8;
-  // Frames kept (grey) so text read in an earlier frame can be followed to the current one (add). Live the
+  // Frames kept (grey) so text read in an earlier frame can be followed to the current one, and back to the
+  // frames before it was read (add). Live the
   // full-frame pass's text is ~8 frames old when it arrives (a 240 ms pass), and a region started at that
   // box in the current frame held whatever had come there: on a paced unseen drive one held scenery 60 px
-  // behind its sign and confirmed the sign's 65 on a box matching no sign. 0 for replays read in sync.
+  // behind its sign and confirmed the sign's 65 on a box matching no sign. Followed back, a sign the
+  // full-frame pass finds late still passes the 15-frame rule while legible (what that is worth: next to
+  // speed_stage.cpp's region_config, the value the stage sets).
   int history_frames = 0;
 };
 
@@ -52,10 +58,11 @@ class TextRegionTracker {
   /// Follows every region into this frame (call once per frame, before the regions are used).
   void update(const cv::Mat& bgr, std::int64_t frame);
   /// A new region around a text group `text_box` of `frame`, whose image `bgr` is (grown by `grow`; `grow`
-  /// false: the box is already the sign face); returns its box in the latest frame updated, or nothing when
+  /// false: the box is already the sign face); returns it as of the latest frame updated, or nothing when
   /// the region would be degenerate, an existing region already covers it, or it was lost on the way from
-  /// an earlier `frame` (followed through the history_frames kept).
-  std::optional<cv::Rect2f> add(const cv::Mat& bgr, std::int64_t frame, const cv::Rect2f& text_box,
+  /// an earlier `frame` (followed through the history_frames kept). Its `seen_since` is the earliest of the
+  /// consecutive frames kept before `frame` that it is followed back through.
+  std::optional<TextRegion> add(const cv::Mat& bgr, std::int64_t frame, const cv::Rect2f& text_box,
                                 SignKind kind, bool grow = true);
   /// Stops following every region that holds one of `faces` (a detected or proposed sign face, at least
   /// `config.max_hold_frac` of it inside the region) with room to spare (the face covers less than half the
