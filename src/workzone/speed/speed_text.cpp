@@ -134,8 +134,7 @@ constexpr std::array kKeywords{
     Keyword{"LUMIT", kLimit},  // the I of a small LIMIT legend read as U
     Keyword{"UMIT", kLimit},   // its L read as U (and its I lost): no other word looks like either
     Keyword{"LMIT", kLimit},   // its I lost (a dot-pitch blur of the legend of a digital sign 40-50 px tall)
-    Keyword{"LIMT",
-            kLimit},  // its other I lost (a glared R2-1's legend: unseen glare drive 815's "PEEO LIMT 60")
+    Keyword{"LIMT", kLimit},   // its other I lost (a glared R2-1's legend: glare drive 815's "PEEO LIMT 60")
     Keyword{"AHEAD", kAhead},
     Keyword{"MILES", kDistance},
     Keyword{"NIGHT", kNight},
