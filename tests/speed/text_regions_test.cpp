@@ -34,8 +34,7 @@ TEST(TextRegionTracker, FollowsItsRegionIntoTheNextFrame) {
 // region is followed through the frames kept since and holds the block where it is now; without a history
 // it would hold what is now at the old box (here: the grey background, 48 px behind the block).
 TEST(TextRegionTracker, LateTextIsFollowedToWhereItIsNow) {
-  TextRegionConfig config;
-  config.history_frames = 30;
+  const TextRegionConfig config;
   TextRegionTracker regions(config);
   const auto at = [](int k) { return cv::Point(400 + 6 * k, 200 + 3 * k); };
   const cv::Mat then = frame_with_block(at(0));
@@ -59,8 +58,7 @@ TEST(TextRegionTracker, LateTextIsFollowedToWhereItIsNow) {
 // The full-frame pass reads a sign in one frame of ten: the sign was there in the frames before, and the
 // region is followed back through them while it matches, to the first frame its sign was in view.
 TEST(TextRegionTracker, TextIsFollowedBackToTheFramesItsSignWasInBefore) {
-  TextRegionConfig config;
-  config.history_frames = 30;
+  const TextRegionConfig config;
   const auto at = [](int k) { return cv::Point(400 + 6 * k, 200 + 3 * k); };
   const cv::Mat empty(540, 960, CV_8UC3, cv::Scalar(90, 90, 90));
   for (const int appears : {0, 4}) {
@@ -72,7 +70,9 @@ TEST(TextRegionTracker, TextIsFollowedBackToTheFramesItsSignWasInBefore) {
     EXPECT_EQ(region->seen_since, appears);
   }
   // Without the frames kept, it was seen since it was read.
-  TextRegionTracker none;
+  TextRegionConfig keeps_none;
+  keeps_none.history_frames = 0;
+  TextRegionTracker none(keeps_none);
   const auto region =
       none.add(frame_with_block(at(10)), 10, cv::Rect2f(480, 245, 80, 40), SignKind::kStaticSign);
   ASSERT_TRUE(region.has_value());

@@ -83,22 +83,8 @@ FrameVote frame_vote(const SpeedText& kept, float kept_confidence, const SpeedTe
   return vote;
 }
 
-namespace {
-
-TextRegionConfig region_config() {
-  TextRegionConfig c;
-  // A live full-frame reading arrives a pass (~8 frames) late, or two when the worker was busy; and live or
-  // replayed, text the pass finds is followed back to the frames its sign was in before. Followed back,
-  // signs on the 6 glare drives (unseen 811/815/816, dev 12/18/20) read 14/30 -> 20/30 replayed, none
-  // wrong; the 30 unseen drives and the fresh non-glare ones read the same signs at the same frames.
-  c.history_frames = 30;
-  return c;
-}
-
-}  // namespace
-
 SpeedStage::SpeedStage(std::unique_ptr<SpeedReader> reader, const SpeedConfig& config)
-    : reader_(std::move(reader)), config_(config), regions_(region_config()), tracker_(config.confirm) {}
+    : reader_(std::move(reader)), config_(config), tracker_(config.confirm) {}
 
 SpeedStepOutput SpeedStage::step(const FramePerception& p, const cv::Mat& image, ZoneState zone) {
   std::vector<SpeedCandidate> candidates = speed_candidates(p.detections, image);

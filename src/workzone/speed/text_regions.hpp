@@ -42,13 +42,15 @@ struct TextRegionConfig {
   // on its own from 20 px up (unseen static seed 723), so the limit's box did not locate the sign.
   double max_hold_frac = 0.8;
   // Frames kept (grey) so text read in an earlier frame can be followed to the current one, and back to the
-  // frames before it was read (add). Live the
-  // full-frame pass's text is ~8 frames old when it arrives (a 240 ms pass), and a region started at that
-  // box in the current frame held whatever had come there: on a paced unseen drive one held scenery 60 px
-  // behind its sign and confirmed the sign's 65 on a box matching no sign. Followed back, a sign the
-  // full-frame pass finds late still passes the 15-frame rule while legible (what that is worth: next to
-  // speed_stage.cpp's region_config, the value the stage sets).
-  int history_frames = 0;
+  // frames before it was read (add). Live the full-frame pass's text is ~8 frames old when it arrives (a
+  // 240 ms pass), or two passes when the worker was busy, and a region started at that box in the current
+  // frame held whatever had come there: on a paced unseen drive one held scenery 60 px behind its sign and
+  // confirmed the sign's 65 on a box matching no sign. Live or replayed, a sign the full-frame pass finds
+  // late is followed back and still passes the 15-frame rule while legible: signs on the 6 glare drives
+  // (unseen 811/815/816, dev 12/18/20) read 14/30 -> 20/30 replayed, none wrong, while the 30 unseen drives
+  // and the fresh non-glare ones read the same signs at the same frames. 0 keeps no frames (and every frame
+  // then skips its grey conversion when no region is followed).
+  int history_frames = 30;
 };
 
 class TextRegionTracker {
