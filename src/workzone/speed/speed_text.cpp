@@ -101,6 +101,9 @@ enum Kw {
 struct Keyword {
   const char* text;
   Kw id;
+  // > 0: the phrase may also be read truncated, its first `truncate_keep` letters a whole word with at most
+  // one letter more (Scanner::find_truncated).
+  std::size_t truncate_keep = 0;
 };
 
 // Longest first: a longer phrase claims its characters before its parts can.
@@ -113,8 +116,8 @@ constexpr std::array kKeywords{
     Keyword{"WHENFLASHING", kWhenFlashing},
     Keyword{"REDUCESPEED", kReduceSpeed},
     Keyword{"LANESCLOSED", kLaneClosed},
-    Keyword{"SPEEDLIMIT", kSpeedLimit},
-    Keyword{"SPEEDUMIT", kSpeedLimit},  // the L of a small LIMIT legend read as U, its I lost
+    Keyword{"SPEEDLIMIT", kSpeedLimit, 8},  // SPEED LIM: a small legend's thin last letters lost
+    Keyword{"SPEEDUMIT", kSpeedLimit},      // the L of a small LIMIT legend read as U, its I lost
     Keyword{"LANECLOSED", kLaneClosed},
     Keyword{"WHENWORKERS", kWorkersPresent},
     Keyword{"YOURSPEED", kYourSpeed},
@@ -209,8 +212,8 @@ class Scanner {
         const std::size_t slack = pass == 1 ? (m >= 11 ? 2 : 1) : 0;
         while (find(key, kw.id, slack)) {
         }
-        if (pass == 1 && kw.id == kSpeedLimit && kw.text == std::string_view("SPEEDLIMIT"))
-          while (find_truncated(key, /*keep=*/8, kw.id)) {
+        if (pass == 1 && kw.truncate_keep > 0)
+          while (find_truncated(key, kw.truncate_keep, kw.id)) {
           }
       }
     }
