@@ -838,6 +838,39 @@ TEST(SignTracker, MessageBoardPhasesVote) {
   EXPECT_EQ(all.back().source, LimitSource::kMessageBoard);
 }
 
+/// A board tracked frames 0-5 at x 300 and read `first` each frame, missed until frame 14, then seen frames
+/// 14-19 at x 345 (a new track of its family) as `second_kind` and read `second` each frame.
+std::vector<SignDecision> see_board_over_two_tracks(const char* first, const char* second,
+                                                    SignKind second_kind = SignKind::kMessageBoard) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  std::vector<SignDecision> all;
+  const auto read = [](const char* s, SignKind kind) { return text(s, SignColour::kDark, kind); };
+  for (int f = 0; f < 6; ++f)
+    for (auto& d :
+         tracker.update(f, {obs(300, SignKind::kMessageBoard, read(first, SignKind::kMessageBoard), 0.8F)}))
+      all.push_back(d);
+  for (int f = 14; f < 20; ++f)
+    for (auto& d : tracker.update(f, {obs(345, second_kind, read(second, second_kind), 0.8F)}))
+      all.push_back(d);
+  return all;
+}
+
+// A board's value phase read on one track and its SPEED LIMIT phase on the next (the box jumped between
+// them, unseen degraded seed 792) is the board's limit, whichever phase came first.
+TEST(SignTracker, ABoardsPhasesSplitOverTwoTracksOfItsFamilyVoteTogether) {
+  for (const auto& [first, second] :
+       {std::pair{"40 MPH", "SPEED LIMIT"}, std::pair{"SPEED LIMIT", "40 MPH"}}) {
+    const auto decided = see_board_over_two_tracks(first, second);
+    ASSERT_EQ(decided.size(), 1U) << first << " then " << second;
+    EXPECT_EQ(decided[0].value_mph, 40);
+    EXPECT_EQ(decided[0].cls, ReadingClass::kRegulatory);
+    EXPECT_EQ(decided[0].source, LimitSource::kMessageBoard);
+  }
+  EXPECT_TRUE(see_board_over_two_tracks("40 MPH", "40 MPH").empty()) << "no phase said SPEED LIMIT";
+  EXPECT_TRUE(see_board_over_two_tracks("40 MPH", "SPEED LIMIT", SignKind::kR2_1).empty())
+      << "an R2-1's legend next to the board is not the board's";
+}
+
 // A short board pass: SPEED LIMIT read six times, its value once at 0.88, under the one clean reading a
 // value needs (board_min_value_weight 0.9). Its digits read surer than its line make it that reading.
 std::vector<SignDecision> board_read_once_at(float value_confidence) {

@@ -354,11 +354,28 @@ void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<Sign
   // The track's family members whose readings agree with its own most-read value are the same sign seen
   // again: unseen static seed 745's R2-1 35 was read once on a track that lost it at frame 653 and six times
   // on the track its next box started at 660, 13 frames before it left (15 needed).
+  // A board's phases can fall on two tracks of its family: unseen degraded seed 792's board read "40 MPH"
+  // five times on one track, its box then jumped, and "SPEED LIMIT" three times on the next; neither track
+  // alone held a limit. A board track that read only the legend phase lends it to its family's board
+  // tracks with values, and its own readings decide for them. It has no value to tell two signs apart by,
+  // so only a board's legend counts, for a board.
+  const auto legend_only_board = [](const Track& t) {
+    return t.kind == SignKind::kMessageBoard && t.votes.empty() && t.limit_phrase;
+  };
+  if (tracks_[index].votes.empty()) {
+    if (legend_only_board(tracks_[index]))
+      for (std::size_t k = 0; k < tracks_.size(); ++k)
+        if (tracks_[k].family == tracks_[index].family && tracks_[k].kind == SignKind::kMessageBoard &&
+            !tracks_[k].votes.empty())
+          decide(k, frame, out);
+    return;
+  }
   std::vector<std::size_t> pool{index};
   if (const auto value = leading_value(tracks_[index].votes))
     for (std::size_t k = 0; k < tracks_.size(); ++k)
       if (k != index && tracks_[k].family == tracks_[index].family &&
-          leading_value(tracks_[k].votes) == value)
+          (leading_value(tracks_[k].votes) == value ||
+           (tracks_[index].kind == SignKind::kMessageBoard && legend_only_board(tracks_[k]))))
         pool.push_back(k);
   std::optional<Track> pooled;
   if (pool.size() > 1) {
