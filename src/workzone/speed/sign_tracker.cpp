@@ -9,6 +9,11 @@
 namespace workzone {
 namespace {
 
+/// `into` becomes the earlier of itself and `other` (either may be unknown).
+void keep_earliest(std::optional<std::int64_t>& into, const std::optional<std::int64_t>& other) {
+  if (other && (!into || *other < *into)) into = other;
+}
+
 double centre_distance(const cv::Rect2f& a, const cv::Rect2f& b) {
   const cv::Point2f ca(a.x + a.width / 2, a.y + a.height / 2);
   const cv::Point2f cb(b.x + b.width / 2, b.y + b.height / 2);
@@ -224,7 +229,7 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     m.frame = frame;
     t.last_frame = frame;
     if (new_frame || t.seen_frames.empty()) t.seen_frames.push_back(frame);
-    if (obs.seen_since && (!t.seen_since || *obs.seen_since < *t.seen_since)) t.seen_since = obs.seen_since;
+    keep_earliest(t.seen_since, obs.seen_since);
     record_reading(t, obs);
     decide(static_cast<std::size_t>(assigned[o]), frame, out);
   }
@@ -390,8 +395,7 @@ void SignTracker::decide(std::size_t index, std::int64_t frame, std::vector<Sign
       for (std::size_t kind = 0; kind < p.face_frames.size(); ++kind)
         p.face_frames[kind] += other.face_frames[kind];
       p.seen_frames.insert(p.seen_frames.end(), other.seen_frames.begin(), other.seen_frames.end());
-      if (other.seen_since && (!p.seen_since || *other.seen_since < *p.seen_since))
-        p.seen_since = other.seen_since;
+      keep_earliest(p.seen_since, other.seen_since);
       for (const auto& [cls, value] : other.decided) p.decided.emplace(cls, value);
     }
     std::sort(p.seen_frames.begin(), p.seen_frames.end());
