@@ -234,6 +234,36 @@ TEST(SpeedReader, AWashedOutFrameInThePoolDoesNotHideTheValue) {
   EXPECT_GE(read, frames / 2) << read << " of " << frames << " frames read after a washed-out one";
 }
 
+// That retry is for a pool that read no value of a sign that shows one. A board whose pool read its SPEED
+// LIMIT legend shows that phase, and its newest crop alone would read the same: it is one crop, not two.
+TEST(SpeedReader, ABoardWhosePoolReadItsLegendIsNotReadAgain) {
+  REQUIRE_MODELS();
+  const Clip clip = render_clip("speed-board", 11, "message_board", 40);
+  ASSERT_FALSE(clip.sign.is_null());
+  const std::int64_t first = clip.sign["last_frame"].get<std::int64_t>() - 39;
+  SpeedConfig config;
+  config.sync_every = 1;
+  config.full_frame_every = 0;
+  ASSERT_EQ(config.led_frames, 2);
+  auto reader = make_reader(SpeedReaderMode::kSync, config);
+  ASSERT_TRUE(reader);
+  int legends = 0;
+  for (std::size_t i = 0; i < clip.frames.size(); ++i) {
+    const auto k = static_cast<std::int64_t>(i);
+    const cv::Rect2f box = truth_box(clip.sign, first + k);
+    if (box.height < 40 || box.height > 120) continue;
+    const std::int64_t before = reader->stats().crops_read;
+    reader->submit(k, static_cast<double>(k) / 30.0, clip.frames[i], {{box, SignKind::kMessageBoard}});
+    const std::int64_t crops = reader->stats().crops_read - before;
+    for (const auto& r : reader->poll()) {
+      if (!r.reading.parsed.limit_phrase || r.reading.parsed.value_mph) continue;
+      ++legends;
+      EXPECT_EQ(crops, 1) << "frame " << k << " read '" << r.reading.text << "'";
+    }
+  }
+  EXPECT_GE(legends, 5);
+}
+
 // In a low sun's glare a small sign's face joins the sky, nothing proposes it, and the whole frame's text
 // pass first found unseen degraded 811's R2-1 at 83 px. The pass over the zoom window (upscaled 2x) reads
 // dev R2-1s 25-45 px tall in 12 of 15 frames, the whole frame's pass in 4.

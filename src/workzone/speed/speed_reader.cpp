@@ -424,7 +424,11 @@ void SpeedReader::run_job(Job& job, SignReader& reader, std::vector<SpeedReading
     // drives: digital signs 47 -> 53 of 60, on degraded drives 2 -> 8 of 30. Retrying only when the pool
     // read no text at all: 50 of 60 and 7 of 30. The retry's single frames misread more (a flickered 60 as
     // 20), which costs agreement, not precision: one mixed-drive sign lost, no wrong value.
-    if (pooled && r && !r->parsed.value_mph) {
+    // A board whose pool read its SPEED LIMIT legend shows that phase, and its newest crop alone would read
+    // the same: emulated live, unseen boards 741-745 and degraded 791-800 read the same 58 signs with 36
+    // crops fewer (of 7308), 12 of them 1-2 frames sooner and 2 later (1 and 3 frames).
+    if (pooled && r && !r->parsed.value_mph &&
+        !(item.kind == SignKind::kMessageBoard && r->parsed.limit_phrase)) {
       Result<SignReading> single =
           read_candidate(reader, item.crops.back(), item.kind, /*strokes_if_no_value=*/true);
       ++stats.crops_read;
