@@ -135,6 +135,44 @@ TEST(Led, BoardLinesAreReadOneByOne) {
   EXPECT_FALSE(none->has_value());
 }
 
+// A distant board: at 28-50 px, blur and compression fill the gap between its two lines, which then form one
+// run of lit rows as tall as both, and the recogniser takes that block for one CJK glyph ("25 MPH" read as
+// "福"). The run is split at its faintest row. Generated dev boards (seed 11's four), single frames: read
+// (their value or SPEED LIMIT) in 44 -> 51 of their 85 frames at 28-50 px, no wrong value either way.
+TEST(Led, SmallBoardsMergedLinesAreSplit) {
+  REQUIRE_MODELS();
+  auto models = load_models();
+  ASSERT_TRUE(models.ocr) << models.error;
+  SignReader reader(*models.ocr, OcrConfig{});
+  int frames = 0, read = 0, wrong = 0;
+  for (const int nth : {0, 1, 2, 3}) {
+    const Clip clip = render_clip("speed-board", 11, "message_board", 40, nth);
+    ASSERT_FALSE(clip.sign.is_null());
+    const int value = clip.sign["value_mph"].get<int>();
+    const std::int64_t first =
+        clip.sign["last_frame"].get<std::int64_t>() + 1 - static_cast<std::int64_t>(clip.frames.size());
+    for (std::size_t i = 0; i < clip.frames.size(); ++i) {
+      const cv::Rect2f box = truth_box(clip.sign, first + static_cast<std::int64_t>(i));
+      if (box.height < 28 || box.height >= 50) continue;
+      const float m = 0.08F * std::max(box.width, box.height);
+      const cv::Rect crop =
+          cv::Rect(cv::Rect2f(box.x - m, box.y - m, box.width + 2 * m, box.height + 2 * m)) &
+          cv::Rect(0, 0, clip.frames[i].cols, clip.frames[i].rows);
+      auto r = reader.read_led_board(clip.frames[i](crop).clone());
+      ASSERT_TRUE(r) << r.error().message;
+      ++frames;
+      if (!r->has_value()) continue;
+      const SpeedText& p = (*r)->parsed;
+      read += p.value_mph == value || p.limit_phrase;
+      wrong += p.value_mph && *p.value_mph != value;
+    }
+  }
+  std::cout << "read " << read << " of " << frames << " frames, " << wrong << " wrong values\n";
+  ASSERT_GE(frames, 80);
+  EXPECT_GE(read, 49);
+  EXPECT_EQ(wrong, 0);
+}
+
 // At night a board's amber dots are dimmer (grey ~70) than the sky a crop holds beside its mast (~140): the
 // lines are the lit dots inside the panel, not the strips of sky its bounding box also covers.
 TEST(Led, NightBoardLinesAreItsLitDotsNotTheSkyAroundIt) {
