@@ -243,7 +243,7 @@ std::vector<cv::Rect> led_text_lines(const cv::Mat& crop) {
   cv::reduce(lit / 255, lit_rows, 1, cv::REDUCE_SUM, CV_32F);
   std::vector<cv::Range> split;
   for (const cv::Range& r : runs) {
-    if (r.size() < 10 || r.size() <= 9 * pitch) {
+    if (r.size() < 4 || r.size() <= 9 * pitch) {  // below 4 rows a half could be empty
       split.push_back(r);
       continue;
     }
