@@ -13,6 +13,7 @@
 #include "workzone/speed/ocr.hpp"
 #include "workzone/speed/sign_reader.hpp"
 #include "workzone/speed/speed_config.hpp"
+#include "workzone/speed/speed_reader.hpp"
 
 namespace workzone {
 namespace {
@@ -154,11 +155,7 @@ TEST(Led, SmallBoardsMergedLinesAreSplit) {
     for (std::size_t i = 0; i < clip.frames.size(); ++i) {
       const cv::Rect2f box = truth_box(clip.sign, first + static_cast<std::int64_t>(i));
       if (box.height < 28 || box.height >= 50) continue;
-      const float m = 0.08F * std::max(box.width, box.height);
-      const cv::Rect crop =
-          cv::Rect(cv::Rect2f(box.x - m, box.y - m, box.width + 2 * m, box.height + 2 * m)) &
-          cv::Rect(0, 0, clip.frames[i].cols, clip.frames[i].rows);
-      auto r = reader.read_led_board(clip.frames[i](crop).clone());
+      auto r = reader.read_led_board(clip.frames[i](crop_rect(box, clip.frames[i].size())).clone());
       ASSERT_TRUE(r) << r.error().message;
       ++frames;
       if (!r->has_value()) continue;

@@ -17,14 +17,6 @@
 namespace workzone {
 namespace {
 
-/// The candidate box grown by a small margin (detector boxes hug the sign face, and DB detection needs a
-/// little background around the outer text lines), clipped to the frame.
-cv::Rect crop_rect(const cv::Rect2f& box, cv::Size frame) {
-  const float m = 0.08F * std::max(box.width, box.height);
-  const cv::Rect r(cv::Rect2f(box.x - m, box.y - m, box.width + 2 * m, box.height + 2 * m));
-  return r & cv::Rect(0, 0, frame.width, frame.height);
-}
-
 /// Fraction of dark pixels in a region: an LED panel is mostly unlit background. Dark is grey below 70, or
 /// where a low sun's veiling glare lifts every level, less than 60 above the region's own black (its 5th
 /// percentile) and below the middle of its black and white (5th and 95th). On generated glare drives an unlit
@@ -41,6 +33,12 @@ double dark_fraction(const cv::Mat& bgr) {
 }
 
 }  // namespace
+
+cv::Rect crop_rect(const cv::Rect2f& box, cv::Size frame) {
+  const float m = 0.08F * std::max(box.width, box.height);
+  const cv::Rect r(cv::Rect2f(box.x - m, box.y - m, box.width + 2 * m, box.height + 2 * m));
+  return r & cv::Rect(0, 0, frame.width, frame.height);
+}
 
 cv::Rect zoom_window(const SpeedConfig& c, cv::Size frame) {
   const double w = c.window_width * frame.width, h = c.window_height * frame.height;

@@ -87,6 +87,10 @@ struct SpeedReaderStats {
   }
 };
 
+/// The pixels read for a candidate `box`: the box grown by a small margin (detector boxes hug the sign face,
+/// and DB detection needs a little background around the outer text lines), clipped to the frame.
+cv::Rect crop_rect(const cv::Rect2f& box, cv::Size frame);
+
 /// The part of a frame of `frame` size that a full-frame pass reads when it reads the zoom window.
 cv::Rect zoom_window(const SpeedConfig& config, cv::Size frame);
 
