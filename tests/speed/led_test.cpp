@@ -170,6 +170,41 @@ TEST(Led, SmallBoardsMergedLinesAreSplit) {
   EXPECT_EQ(wrong, 0);
 }
 
+// At night the scenery around a board is as dark as its panel and joins it, and lit windows or sky at the
+// face's edge outshine its dim amber dots: the threshold taken from them left no dot lit. Dev night drives
+// (speed-degraded seeds 5-58), frames 40-79 px tall: 50 -> 67 of 102 read, 2 -> 1 wrong values.
+TEST(Led, NightBoardsDimDotsAreFoundBesideBrightScenery) {
+  REQUIRE_MODELS();
+  auto models = load_models();
+  ASSERT_TRUE(models.ocr) << models.error;
+  SignReader reader(*models.ocr, OcrConfig{});
+  int frames = 0, read = 0, wrong = 0;
+  for (const std::uint32_t seed : {5U, 13U, 21U, 33U, 41U, 58U}) {
+    const synth::RenderConfig night = synth::speed_render_preset("speed-degraded", seed);
+    ASSERT_GT(night.night, 0.5) << "seed " << seed;
+    const Clip clip = render_clip("speed-degraded", seed, "message_board", 30, 0, night);
+    ASSERT_FALSE(clip.sign.is_null());
+    const int value = clip.sign["value_mph"].get<int>();
+    const std::int64_t first =
+        clip.sign["last_frame"].get<std::int64_t>() + 1 - static_cast<std::int64_t>(clip.frames.size());
+    for (std::size_t i = 0; i < clip.frames.size(); ++i) {
+      const cv::Rect2f box = truth_box(clip.sign, first + static_cast<std::int64_t>(i));
+      if (box.height < 40 || box.height >= 80) continue;
+      auto r = reader.read_led_board(clip.frames[i](crop_rect(box, clip.frames[i].size())).clone());
+      ASSERT_TRUE(r) << r.error().message;
+      ++frames;
+      if (!r->has_value()) continue;
+      const SpeedText& p = (*r)->parsed;
+      read += p.value_mph == value || p.limit_phrase;
+      wrong += p.value_mph && *p.value_mph != value;
+    }
+  }
+  std::cout << "read " << read << " of " << frames << " frames, " << wrong << " wrong values\n";
+  ASSERT_GE(frames, 100);
+  EXPECT_GE(read, 63);
+  EXPECT_LE(wrong, 1);
+}
+
 // At night a board's amber dots are dimmer (grey ~70) than the sky a crop holds beside its mast (~140): the
 // lines are the lit dots inside the panel, not the strips of sky its bounding box also covers.
 TEST(Led, NightBoardLinesAreItsLitDotsNotTheSkyAroundIt) {

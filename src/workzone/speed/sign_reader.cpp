@@ -201,15 +201,29 @@ std::vector<cv::Rect> led_text_lines(const cv::Mat& crop) {
   std::vector<std::vector<cv::Point>> outline;
   cv::findContours(labels(panel) == best, outline, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
   cv::drawContours(face, outline, -1, cv::Scalar(255), cv::FILLED);
+  // A board line is 7 dot rows on a 9-row pitch and a two-line board ~20 pitches tall.
+  const double pitch = bgr.rows / 20.0;
+  // The face is taken 1.5 pitches in from its edge. At night the scenery around a board is as dark as its
+  // panel and joins it, and the lit windows, sky or lamps that the closing takes into the face's edge (grey
+  // 100-160) outshine its amber dots (30-70): half their grey was above every dot, and boards 59-68 px tall
+  // with a legible "25 MPH" gave no line at all. Lit there, they made lines of their own, or stretched the
+  // legend's across the crop. The generated boards' legends keep 3.4 pitches (0.27 of 1.6 m) from the
+  // face's edge; a board whose text came nearer than 1.5 would lose those rows.
+  const int inset = std::max(1, cvRound(1.5 * pitch));
+  cv::erode(face, face, cv::getStructuringElement(cv::MORPH_RECT, {2 * inset + 1, 2 * inset + 1}),
+            cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  if (cv::countNonZero(face) == 0) return {};
   double max_v = 0;
   cv::minMaxLoc(grey, nullptr, &max_v, nullptr, nullptr, face);
-  // Lit is relative to the panel's black (its 25th percentile) and to its brightest dots, with a floor
-  // above the noise of an unlit panel.
+  // Lit is relative to the panel's black (its 25th percentile), 30 grey levels above it (4 sigma of the
+  // noise of a night frame), and to its brightest dots. A fixed floor of 40 was above half the dots of a
+  // night board (grey 30-55 over a black of 1).
+  // Single frames of the 27 boards of the unseen board and degraded drives, up to 72 px, with both
+  // changes: the phase shown read in 63 -> 96 of 252 degraded frames (455 of 735 clear ones, as before);
+  // values read right 206 -> 231, wrong 18 -> 20 (at 0.75 sure or more, 5 -> 8).
   const double black = GreyHistogram(grey, face).percentile(0.25);
-  const cv::Mat lit = (grey > std::max({40.0, black + 30.0, 0.5 * max_v})) & face;
-  // A board line is 7 dot rows on a 9-row pitch and a two-line board ~20 pitches tall: closing over about
-  // a pitch joins a glyph's dot rows but not the two-pitch gap between lines.
-  const double pitch = bgr.rows / 20.0;
+  const cv::Mat lit = (grey > std::max(black + 30.0, 0.5 * max_v)) & face;
+  // Closing over about a pitch joins a glyph's dot rows but not the two-pitch gap between lines.
   cv::Mat joined;
   cv::morphologyEx(lit, joined, cv::MORPH_CLOSE,
                    cv::getStructuringElement(cv::MORPH_RECT, {1, std::max(1, cvRound(1.2 * pitch))}));
