@@ -234,6 +234,45 @@ TEST(SpeedReader, AWashedOutFrameInThePoolDoesNotHideTheValue) {
   EXPECT_GE(read, frames / 2) << read << " of " << frames << " frames read after a washed-out one";
 }
 
+// The retry keeps a board's SPEED LIMIT legend too, which is what makes the board's value phase a limit:
+// after a washed-out frame, every frame whose crop alone reads the legend still gives a reading of it.
+TEST(SpeedReader, AWashedOutFrameInThePoolDoesNotHideABoardsLegend) {
+  REQUIRE_MODELS();
+  const Clip clip = render_clip("speed-board", 11, "message_board", 40);
+  ASSERT_FALSE(clip.sign.is_null());
+  const std::int64_t first = clip.sign["last_frame"].get<std::int64_t>() - 39;
+  auto runtime = InferenceRuntime::create();
+  ASSERT_TRUE(runtime) << runtime.error().message;
+  auto ocr = Ocr::load(*runtime, OcrConfig{});
+  ASSERT_TRUE(ocr) << ocr.error().message;
+  SignReader alone(*ocr, OcrConfig{});
+  SpeedConfig config;
+  config.sync_every = 1;
+  config.full_frame_every = 0;
+  ASSERT_EQ(config.led_frames, 2);
+  int legends = 0, kept = 0;
+  for (std::size_t i = 1; i < clip.frames.size(); ++i) {
+    const cv::Rect2f box = truth_box(clip.sign, first + static_cast<std::int64_t>(i));
+    if (box.height < 50 || box.height > 100) continue;
+    auto single = alone.read_led_board(clip.frames[i](crop_rect(box, clip.frames[i].size())).clone());
+    ASSERT_TRUE(single) << single.error().message;
+    if (!*single || !(*single)->parsed.limit_phrase || (*single)->parsed.value_mph) continue;
+    ++legends;
+    cv::Mat washed = clip.frames[i - 1].clone();
+    washed(cv::Rect(box) & cv::Rect(0, 0, washed.cols, washed.rows)).setTo(cv::Scalar(255, 255, 255));
+    auto reader = make_reader(SpeedReaderMode::kSync, config);
+    ASSERT_TRUE(reader);
+    const std::vector<SpeedCandidate> candidates = {{box, SignKind::kMessageBoard}};
+    reader->submit(0, 0.0, washed, candidates);
+    for (const auto& r : reader->poll())
+      EXPECT_FALSE(r.reading.parsed.limit_phrase) << "a white crop has no text";
+    reader->submit(1, 1.0 / 30.0, clip.frames[i], candidates);
+    for (const auto& r : reader->poll()) kept += r.reading.parsed.limit_phrase ? 1 : 0;
+  }
+  ASSERT_GE(legends, 3);
+  EXPECT_EQ(kept, legends);
+}
+
 // That retry is for a pool that read no value of a sign that shows one. A board whose pool read its SPEED
 // LIMIT legend shows that phase, and its newest crop alone would read the same: it is one crop, not two.
 TEST(SpeedReader, ABoardWhosePoolReadItsLegendIsNotReadAgain) {

@@ -430,7 +430,13 @@ void SpeedReader::run_job(Job& job, SignReader& reader, std::vector<SpeedReading
       Result<SignReading> single =
           read_candidate(reader, item.crops.back(), item.kind, /*strokes_if_no_value=*/true);
       ++stats.crops_read;
-      if (single && single->parsed.value_mph) r = std::move(single);
+      // A board's newest crop that read its SPEED LIMIT legend is kept too: the legend is what makes the
+      // board's value a limit. At 60-80 px a board moves 7-11 px a frame and its pool smears: paced unseen
+      // 792 read "" from its pool at 76 px, where that frame's crop alone reads "COCCN LIMIT", and its value
+      // 40, read twice, stayed no limit.
+      if (single &&
+          (single->parsed.value_mph || (item.kind == SignKind::kMessageBoard && single->parsed.limit_phrase)))
+        r = std::move(single);
     }
     if (!r) {
       ++stats.errors;
