@@ -136,6 +136,30 @@ TEST(Led, BoardLinesAreReadOneByOne) {
   EXPECT_FALSE(none->has_value());
 }
 
+// Single-frame reads of a generated board's crops (its truth box with the stage's margin) in the frames where
+// it is min_px to max_px tall: read = the phase shown (its value or SPEED LIMIT), wrong = another value.
+struct BoardReads {
+  int frames = 0, read = 0, wrong = 0;
+};
+
+void read_board_frames(SignReader& reader, const Clip& clip, float min_px, float max_px, BoardReads& out) {
+  ASSERT_FALSE(clip.sign.is_null());
+  const int value = clip.sign["value_mph"].get<int>();
+  const std::int64_t first =
+      clip.sign["last_frame"].get<std::int64_t>() + 1 - static_cast<std::int64_t>(clip.frames.size());
+  for (std::size_t i = 0; i < clip.frames.size(); ++i) {
+    const cv::Rect2f box = truth_box(clip.sign, first + static_cast<std::int64_t>(i));
+    if (box.height < min_px || box.height >= max_px) continue;
+    auto r = reader.read_led_board(clip.frames[i](crop_rect(box, clip.frames[i].size())).clone());
+    ASSERT_TRUE(r) << r.error().message;
+    ++out.frames;
+    if (!r->has_value()) continue;
+    const SpeedText& p = (*r)->parsed;
+    out.read += p.value_mph == value || p.limit_phrase;
+    out.wrong += p.value_mph && *p.value_mph != value;
+  }
+}
+
 // A distant board: at 28-50 px, blur and compression fill the gap between its two lines, which then form one
 // run of lit rows as tall as both, and the recogniser takes that block for one CJK glyph ("25 MPH" read as
 // "福"). The run is split at its faintest row. Generated dev boards (seed 11's four), single frames: read
@@ -145,29 +169,16 @@ TEST(Led, SmallBoardsMergedLinesAreSplit) {
   auto models = load_models();
   ASSERT_TRUE(models.ocr) << models.error;
   SignReader reader(*models.ocr, OcrConfig{});
-  int frames = 0, read = 0, wrong = 0;
+  BoardReads reads;
   for (const int nth : {0, 1, 2, 3}) {
-    const Clip clip = render_clip("speed-board", 11, "message_board", 40, nth);
-    ASSERT_FALSE(clip.sign.is_null());
-    const int value = clip.sign["value_mph"].get<int>();
-    const std::int64_t first =
-        clip.sign["last_frame"].get<std::int64_t>() + 1 - static_cast<std::int64_t>(clip.frames.size());
-    for (std::size_t i = 0; i < clip.frames.size(); ++i) {
-      const cv::Rect2f box = truth_box(clip.sign, first + static_cast<std::int64_t>(i));
-      if (box.height < 28 || box.height >= 50) continue;
-      auto r = reader.read_led_board(clip.frames[i](crop_rect(box, clip.frames[i].size())).clone());
-      ASSERT_TRUE(r) << r.error().message;
-      ++frames;
-      if (!r->has_value()) continue;
-      const SpeedText& p = (*r)->parsed;
-      read += p.value_mph == value || p.limit_phrase;
-      wrong += p.value_mph && *p.value_mph != value;
-    }
+    ASSERT_NO_FATAL_FAILURE(
+        read_board_frames(reader, render_clip("speed-board", 11, "message_board", 40, nth), 28, 50, reads));
   }
-  std::cout << "read " << read << " of " << frames << " frames, " << wrong << " wrong values\n";
-  ASSERT_GE(frames, 80);
-  EXPECT_GE(read, 49);
-  EXPECT_EQ(wrong, 0);
+  std::cout << "read " << reads.read << " of " << reads.frames << " frames, " << reads.wrong
+            << " wrong values\n";
+  ASSERT_GE(reads.frames, 80);
+  EXPECT_GE(reads.read, 49);
+  EXPECT_EQ(reads.wrong, 0);
 }
 
 // At night the scenery around a board is as dark as its panel and joins it, and lit windows or sky at the
@@ -178,31 +189,18 @@ TEST(Led, NightBoardsDimDotsAreFoundBesideBrightScenery) {
   auto models = load_models();
   ASSERT_TRUE(models.ocr) << models.error;
   SignReader reader(*models.ocr, OcrConfig{});
-  int frames = 0, read = 0, wrong = 0;
+  BoardReads reads;
   for (const std::uint32_t seed : {5U, 13U, 21U, 33U, 41U, 58U}) {
     const synth::RenderConfig night = synth::speed_render_preset("speed-degraded", seed);
     ASSERT_GT(night.night, 0.5) << "seed " << seed;
-    const Clip clip = render_clip("speed-degraded", seed, "message_board", 30, 0, night);
-    ASSERT_FALSE(clip.sign.is_null());
-    const int value = clip.sign["value_mph"].get<int>();
-    const std::int64_t first =
-        clip.sign["last_frame"].get<std::int64_t>() + 1 - static_cast<std::int64_t>(clip.frames.size());
-    for (std::size_t i = 0; i < clip.frames.size(); ++i) {
-      const cv::Rect2f box = truth_box(clip.sign, first + static_cast<std::int64_t>(i));
-      if (box.height < 40 || box.height >= 80) continue;
-      auto r = reader.read_led_board(clip.frames[i](crop_rect(box, clip.frames[i].size())).clone());
-      ASSERT_TRUE(r) << r.error().message;
-      ++frames;
-      if (!r->has_value()) continue;
-      const SpeedText& p = (*r)->parsed;
-      read += p.value_mph == value || p.limit_phrase;
-      wrong += p.value_mph && *p.value_mph != value;
-    }
+    ASSERT_NO_FATAL_FAILURE(read_board_frames(
+        reader, render_clip("speed-degraded", seed, "message_board", 30, 0, night), 40, 80, reads));
   }
-  std::cout << "read " << read << " of " << frames << " frames, " << wrong << " wrong values\n";
-  ASSERT_GE(frames, 100);
-  EXPECT_GE(read, 63);
-  EXPECT_LE(wrong, 1);
+  std::cout << "read " << reads.read << " of " << reads.frames << " frames, " << reads.wrong
+            << " wrong values\n";
+  ASSERT_GE(reads.frames, 100);
+  EXPECT_GE(reads.read, 63);
+  EXPECT_LE(reads.wrong, 1);
 }
 
 // At night a board's amber dots are dimmer (grey ~70) than the sky a crop holds beside its mast (~140): the
