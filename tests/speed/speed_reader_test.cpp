@@ -381,6 +381,40 @@ TEST(SpeedReader, DigitalSignWhoseLayoutReadsNoValueIsReadAsStrokes) {
   EXPECT_EQ(sure_wrong, 0);
 }
 
+// A board candidate whose crop shows no LED panel with lit lines is not read as printed strokes: on the
+// unseen degraded drives most LED candidates were on no sign (a board's trailer, night scenery), and those
+// strokes reads were the costliest OCR of a pass. A printed sign's text is read through its own candidate:
+// the crop a printed R2-1 candidate reads as SPEED LIMIT 45 reads as nothing when proposed as a board.
+TEST(SpeedReader, ABoardCandidateShowingNoLedPanelReadsAsNothing) {
+  REQUIRE_MODELS();
+  cv::Mat frame(540, 960, CV_8UC3, cv::Scalar(90, 140, 110));
+  const cv::Rect face(600, 150, 64, 80);
+  frame(face).setTo(cv::Scalar(235, 235, 235));
+  const cv::Scalar ink(20, 20, 20);
+  cv::putText(frame, "SPEED", {606, 168}, cv::FONT_HERSHEY_SIMPLEX, 0.42, ink, 1, cv::LINE_AA);
+  cv::putText(frame, "LIMIT", {610, 186}, cv::FONT_HERSHEY_SIMPLEX, 0.42, ink, 1, cv::LINE_AA);
+  cv::putText(frame, "45", {610, 220}, cv::FONT_HERSHEY_SIMPLEX, 1.1, ink, 3, cv::LINE_AA);
+  SpeedConfig config;
+  config.sync_every = 1;
+  config.full_frame_every = 0;
+  config.led_frames = 1;
+  const auto read_as = [&](SignKind kind) {
+    auto reader = make_reader(SpeedReaderMode::kSync, config);
+    EXPECT_TRUE(reader);
+    if (!reader) return SignReading{};
+    reader->submit(0, 0.0, frame, {{cv::Rect2f(face), kind}});
+    const auto readings = reader->poll();
+    EXPECT_EQ(readings.size(), 1U);
+    return readings.empty() ? SignReading{} : readings.front().reading;
+  };
+  const SignReading printed = read_as(SignKind::kR2_1);
+  ASSERT_TRUE(printed.parsed.value_mph) << printed.text;
+  EXPECT_EQ(*printed.parsed.value_mph, 45);
+  const SignReading board = read_as(SignKind::kMessageBoard);
+  EXPECT_EQ(board.text, "");
+  EXPECT_FALSE(board.parsed.value_mph);
+}
+
 // Every frame of a clip submitted to an async reader as fast as it takes them, then drained: all readings in
 // poll order.
 std::vector<SpeedReading> read_clip_async(SpeedReader& reader, const Clip& clip) {

@@ -82,6 +82,7 @@ struct SpeedReader::Job {
     cv::Point origin;  // crop's top-left in the frame
     SignKind kind = SignKind::kUnknown;
     int candidate = -1;
+    bool predicted = false;      // SpeedCandidate::predicted_for_track: a tracked sign's box, not a proposal
     std::vector<cv::Mat> crops;  // owned copies; several consecutive frames for LED signs
   };
   std::vector<Item> items;
@@ -271,7 +272,12 @@ bool SpeedReader::submit(std::int64_t frame, double time_sec, const cv::Mat& nat
     for (std::size_t i : order) {
       const cv::Rect r = crop_rect(candidates[i].box, size);
       if (r.area() <= 0) continue;
-      Job::Item item{candidates[i].box, r.tl(), candidates[i].kind, static_cast<int>(i), {}};
+      Job::Item item{candidates[i].box,
+                     r.tl(),
+                     candidates[i].kind,
+                     static_cast<int>(i),
+                     candidates[i].predicted_for_track >= 0,
+                     {}};
       if (led_of[i] >= 0)
         item.crops = led_[static_cast<std::size_t>(led_of[i])].crops;
       else
@@ -351,7 +357,7 @@ void SpeedReader::submit_emulated(Job& job, double time_sec) {
 }
 
 Result<SignReading> SpeedReader::read_candidate(SignReader& reader, cv::Mat image, SignKind kind,
-                                                bool strokes_if_no_value) {
+                                                bool strokes_if_no_value, bool strokes_if_no_layout) {
   std::optional<SignReading> layout_read;
   double scale = 1.0;
   if (is_led(kind)) {
@@ -362,6 +368,15 @@ Result<SignReading> SpeedReader::read_candidate(SignReader& reader, cv::Mat imag
     // 797) the layout of a 53-67 px sign read "HEE E 观" where the strokes read "图 30" at 0.975. Not on
     // a pooled crop, whose retry on the newest frame alone comes first: read as strokes, blurred 796's
     // pool read "50" at 0.756 where that retry's layout read "SPEED LIMIT 30" at 0.971.
+    // A proposal in which the line reader finds no LED sign at all (no dark panel with lit lines, no digital
+    // sign's legend above a panel) reads as nothing: read as strokes it was rarely anything but noise, and
+    // the costliest read there is. Emulated live on unseen degraded drives 791-800, 95% of the digital-sign
+    // candidates were on no sign (trailers under boards, night scenery), at 150 ms a read against 60 for a
+    // board; without these strokes reads the candidates took 168 s of OCR instead of 292, and the same 46
+    // of 50 signs were confirmed. A box predicted from a track is still read as strokes: a track takes an
+    // LED kind from one box, and a printed R2-1's predicted boxes read its value only so
+    // (SpeedEndToEnd.ASignTheDetectorMissesIsReadWhereItsTrackPredictsIt).
+    if (!*lines && !strokes_if_no_layout) return make_reading({}, {SignColour::kUnknown, kind, false});
     if (*lines && (kind != SignKind::kDigitalSign || (*lines)->parsed.value_mph || !strokes_if_no_value))
       return std::move(**lines);
     if (*lines) layout_read = std::move(**lines);
@@ -414,7 +429,7 @@ void SpeedReader::run_job(Job& job, SignReader& reader, std::vector<SpeedReading
     const bool pooled = item.crops.size() > 1;
     if (pooled) image = pool_crops(align_crops(item.crops), LedPooling::kMax);
     Result<SignReading> r =
-        read_candidate(reader, std::move(image), item.kind, /*strokes_if_no_value=*/!pooled);
+        read_candidate(reader, std::move(image), item.kind, /*strokes_if_no_value=*/!pooled, item.predicted);
     ++stats.crops_read;
     // Pooling fills the rows PWM flicker left dark, but whatever is bright in only one frame (a rain
     // streak, a crop misplaced by a jittering box) is in the pool too: a sign whose pooled crop gives no
@@ -428,7 +443,7 @@ void SpeedReader::run_job(Job& job, SignReader& reader, std::vector<SpeedReading
     if (pooled && r && !r->parsed.value_mph &&
         !(item.kind == SignKind::kMessageBoard && r->parsed.limit_phrase)) {
       Result<SignReading> single =
-          read_candidate(reader, item.crops.back(), item.kind, /*strokes_if_no_value=*/true);
+          read_candidate(reader, item.crops.back(), item.kind, /*strokes_if_no_value=*/true, item.predicted);
       ++stats.crops_read;
       // A board's newest crop that read its SPEED LIMIT legend is kept too: the legend is what makes the
       // board's value a limit. At 60-80 px a board moves 7-11 px a frame and its pool smears: paced unseen

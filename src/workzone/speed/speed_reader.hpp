@@ -126,11 +126,11 @@ class SpeedReader {
   SpeedReader(const SpeedConfig& config, SpeedReaderMode mode, std::vector<std::unique_ptr<Ocr>> ocrs);
   std::unique_ptr<Worker> start_worker(std::unique_ptr<Ocr> ocr, double hz);
   static void run_job(Job& job, SignReader& reader, std::vector<SpeedReading>& out, SpeedReaderStats& stats);
-  /// One candidate crop (pooled for LED kinds): LED text by its line reader, anything else (and LED crops
-  /// in which no panel or lit lines were found, or, with `strokes_if_no_value`, whose digital panel read no
-  /// value) by text detection and recognition.
+  /// One candidate crop (pooled for LED kinds): LED text by its line reader (an empty reading when it finds
+  /// no panel or lit lines, unless `strokes_if_no_layout`), anything else (and, with `strokes_if_no_value`, a
+  /// digital sign whose panel read no value) by text detection and recognition.
   static Result<SignReading> read_candidate(SignReader& reader, cv::Mat image, SignKind kind,
-                                            bool strokes_if_no_value);
+                                            bool strokes_if_no_value, bool strokes_if_no_layout);
   /// read_crop, and for a digital sign without a value its lower panel recognised as one line.
   static Result<SignReading> read_crop_with_panel(SignReader& reader, const cv::Mat& image, SignKind kind);
 
