@@ -137,6 +137,22 @@ TEST(LedPanels, BoardAtNightIsProposedAtItsOwnSize) {
   }
 }
 
+// Not only at night: in rain at dusk the grey buildings and sky behind a board's legs and trailer pass for
+// its lit text, and the first search proposed the board with its trailer and a pole beside it. Its box is
+// cut to its black rows and columns there too: of this board's 33 frames at 28-90 px, proposed at IoU 0.6
+// with its face in 17 -> 28.
+TEST(LedPanels, BoardInRainAtDuskIsProposedAtItsOwnSize) {
+  const synth::RenderConfig render = synth::speed_render_preset("speed-degraded", 17);
+  ASSERT_EQ(synth::render_condition(render), "rain+night+blur");
+  const Clip clip = render_clip("speed-degraded", 17, "message_board", 40, 0, render);
+  ASSERT_FALSE(clip.sign.is_null());
+  const FrameCount n = frames_proposed(clip, 40, 28, 90, [](const cv::Mat& frame, const cv::Rect2f& truth) {
+    return board_proposed_at_iou(frame, truth, 0.6);
+  });
+  ASSERT_GE(n.frames, 30);
+  EXPECT_GE(n.found, 26) << n.found << " of " << n.frames;
+}
+
 // An R2-1 is a white SPEED LIMIT band over black numerals on white: the legend-over-panel search must not
 // take its numerals for an LED panel (the sign would then need an LED reading to give its limit).
 TEST(LedPanels, StaticSpeedLimitSignIsNoDigitalSign) {
