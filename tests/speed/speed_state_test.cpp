@@ -611,6 +611,32 @@ TEST(SignTracker, ATrackThatReadNothingIsReadAgainOnceItsSignHasGrown) {
   EXPECT_TRUE(confirming.worth_reading(limit, 75, 2, 1.25));
 }
 
+// A board's face changes with its phases and its LEDs' flicker: lit lines read as noise at one size can
+// read as its value at the same size a moment later, so only crops in which the board's line reader found
+// no lines at all leave it out.
+TEST(SignTracker, ABoardWhoseLinesReadAsNoiseIsReadAgainAtTheSameSize) {
+  SignTracker tracker(SpeedConfirmConfig{});
+  std::vector<int> ids;
+  const auto at = [](std::optional<SpeedText> r = std::nullopt, bool lines = false) {
+    SignObservation o{cv::Rect2f(300, 100, 80, 40), SignKind::kMessageBoard, std::move(r), 0.5F};
+    o.board_lines = lines;
+    return o;
+  };
+  const SpeedText noise = text("\u5409 TM", SignColour::kDark, SignKind::kMessageBoard);
+  const SpeedText nothing = text("", SignColour::kDark, SignKind::kMessageBoard);
+  tracker.update(0, {at()}, &ids);
+  const int board = ids.at(0);
+  tracker.update(1, {at(noise, true)}, &ids);
+  tracker.update(2, {at(noise, true)}, &ids);
+  ASSERT_EQ(ids.at(0), board);
+  EXPECT_TRUE(tracker.worth_reading(board, 40, 2, 1.25)) << "its lines were read twice, as noise";
+  tracker.update(3, {at(nothing)}, &ids);
+  tracker.update(4, {at(nothing)}, &ids);
+  EXPECT_FALSE(tracker.worth_reading(board, 40, 2, 1.25)) << "twice no lines at all";
+  tracker.update(5, {at(noise, false)}, &ids);
+  EXPECT_FALSE(tracker.worth_reading(board, 40, 2, 1.25)) << "noise not from a board's lines";
+}
+
 // Two agreeing readings confirm when the value of one of them was read confidently, otherwise it
 // takes three. A 30 px digital 30 read "35" at 0.50 and 0.69 had confirmed 35 on a paced drive before its
 // 0.89 "30" came. The value's own characters decide, not the reading's mean: a paced unseen digital 60 read

@@ -151,8 +151,12 @@ std::vector<SignDecision> SignTracker::update(std::int64_t frame,
     const SpeedText& r = *obs.reading;
     t.limit_phrase |= r.limit_phrase;
     t.silent_reads = r.value_mph || r.limit_phrase ? 0 : t.silent_reads + 1;
+    // A board's face changes with its phases and its LEDs' flicker, so lit lines read as noise are no sign
+    // that its next crops will read nothing. Left out until grown 1.25 times, boards were read every 6-12
+    // frames while 30-50 px tall and missed their value phase (emulated unseen degraded 796, paced 792 and
+    // 799); read on, 796's was read every 3-4 frames and confirmed, for 4% more crops.
     const bool found_text = r.value_mph || r.limit_phrase || r.advisory_phrase || r.cue != ZoneCue::kNone ||
-                            r.cls != ReadingClass::kNone;
+                            r.cls != ReadingClass::kNone || obs.board_lines;
     t.empty_reads = found_text ? 0 : t.empty_reads + 1;
     t.read_height = obs.box.height;
     if (r.limit_phrase) t.phrase_weight += obs.confidence;

@@ -38,6 +38,9 @@ struct SignObservation {
   // A sign the full-frame pass found late: the earliest frame its text region was followed back to
   // (TextRegion::seen_since). The track it starts or continues has tracked the sign since then.
   std::optional<std::int64_t> seen_since = std::nullopt;
+  // The reading is of a message-board crop in which the board's line reader found lit text lines, legible
+  // or not (a crop with no LED layout reads "").
+  bool board_lines = false;
 };
 
 /// A track's confirmed meaning, emitted once per track and class.

@@ -71,7 +71,8 @@ struct SpeedConfig {
   // reading nothing. This leaves out 18% of the crops on paced unseen drives (ocr_crops_skipped in
   // summary.json): most false boxes are tracked for only 1-2 readings. A box taller than its sign can delay
   // the sign's next reading (dev digital seed 12: a 39 px box on a 22 px sign). Replays read every candidate
-  // every sync_every-th frame as before (0 = the same live).
+  // every sync_every-th frame as before (0 = the same live). Lit lines on a message board count as text even
+  // when they read as noise: a board's phases change what its crops show (sign_tracker.cpp).
   int live_skip_after_empty_reads = 2;
   double live_reread_growth = 1.25;
   // LED boards and digital signs: this many consecutive crops are aligned and max-pooled before OCR

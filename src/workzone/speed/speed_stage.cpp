@@ -209,7 +209,11 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
       obs.back().predicted_in = p.frame;
     }
   }
+  const auto board_lines = [](const SpeedReading& r) {
+    return !r.full_frame && r.kind == SignKind::kMessageBoard && !r.reading.text.empty();
+  };
   const auto attach = [&](std::size_t i, const SpeedReading& r) {
+    obs[i].board_lines |= board_lines(r);
     if (!obs[i].reading) {
       obs[i].reading = r.reading.parsed;
       obs[i].confidence = r.reading.confidence;
@@ -275,6 +279,7 @@ SpeedStepOutput SpeedStage::consume(const std::vector<SpeedCandidate>& candidate
         SignObservation late{r.box, r.kind, r.reading.parsed, r.reading.confidence};
         late.read_for_track = track;
         late.read_in = r.frame;
+        late.board_lines = board_lines(r);
         if (predicted) late.predicted_in = r.frame;
         obs.push_back(std::move(late));
         continue;
