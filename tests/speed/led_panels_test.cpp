@@ -153,6 +153,29 @@ TEST(LedPanels, BoardInRainAtDuskIsProposedAtItsOwnSize) {
   EXPECT_GE(n.found, 26) << n.found << " of " << n.frames;
 }
 
+// A board in front of a white building: the facade right above its panel is white, as a digital sign's
+// legend is above its panel, but a board's face is twice as wide as tall. Taken for a digital sign it was
+// proposed with the facade, 1.75 times its height (unseen mixed seed 745), and read as one.
+TEST(LedPanels, BoardInFrontOfAWhiteBuildingIsABoard) {
+  cv::Mat frame(540, 960, CV_8UC3, cv::Scalar(230, 190, 140));
+  cv::rectangle(frame, cv::Rect(0, 300, 960, 240), cv::Scalar(60, 140, 60), cv::FILLED);
+  cv::rectangle(frame, cv::Rect(480, 100, 360, 200), cv::Scalar(222, 222, 218), cv::FILLED);
+  for (int y = 112; y < 290; y += 30)
+    for (int x = 492; x < 830; x += 30)
+      cv::rectangle(frame, cv::Rect(x, y, 14, 16), cv::Scalar(110, 80, 60), cv::FILLED);
+  const cv::Rect board(560, 170, 122, 59);
+  cv::rectangle(frame, board, cv::Scalar(40, 40, 40), cv::FILLED);
+  cv::rectangle(frame, cv::Rect(562, 172, 118, 55), cv::Scalar(0, 0, 0), cv::FILLED);
+  const cv::Scalar amber(0, 170, 255);
+  cv::putText(frame, "70", {605, 193}, cv::FONT_HERSHEY_PLAIN, 1.2, amber, 2);
+  cv::putText(frame, "MPH", {595, 218}, cv::FONT_HERSHEY_PLAIN, 1.2, amber, 2);
+  cv::GaussianBlur(frame, frame, {3, 3}, 0);
+  const auto proposals = led_panel_proposals(frame);
+  ASSERT_EQ(proposals.size(), 1U);
+  EXPECT_FALSE(proposals[0].digital);
+  EXPECT_GT(box_iou(proposals[0].box, cv::Rect2f(board)), 0.9);
+}
+
 // An R2-1 is a white SPEED LIMIT band over black numerals on white: the legend-over-panel search must not
 // take its numerals for an LED panel (the sign would then need an LED reading to give its limit).
 TEST(LedPanels, StaticSpeedLimitSignIsNoDigitalSign) {

@@ -118,7 +118,8 @@ void dark_panels(const HalfResHsv& hsv, const cv::Mat& dark, const cv::Mat& raw_
     LedPanel p;
     cv::Rect2f box(static_cast<float>(x), static_cast<float>(y), static_cast<float>(w),
                    static_cast<float>(h));
-    if (above.height == strip && cv::countNonZero(white(above)) > 0.35 * above.area()) {
+    const bool digital_shaped = aspect <= c.max_digital_aspect || h < c.digital_shape_min_px * scale;
+    if (digital_shaped && above.height == strip && cv::countNonZero(white(above)) > 0.35 * above.area()) {
       p.digital = true;
       // The face reaches up over the legend: rows that are still partly white, up to 1.5 panel heights.
       int top = y - strip;
