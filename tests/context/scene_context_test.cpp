@@ -226,6 +226,32 @@ TEST(SceneContextStage, ThresholdChangeTakesEffectOnTheNextStep) {
   EXPECT_EQ(out.state, ZoneState::kInside);
 }
 
+// The stage returns the parameter change and leaves applying it to the caller.
+TEST(SceneContextStage, ReturnsTheParameterChangeOnlyWhenTheLabelChanges) {
+  SceneContextConfig config;
+  config.every_n_frames = 1;
+  config.vote_window = 1;
+  config.presets["highway"].state_machine = {{"entry_threshold", 0.5}};
+  TemporalConfig base;
+  SceneContextStage stage(
+      std::make_unique<ScriptedClassifier>(std::vector<std::string>{"highway", "highway", "urban"}), config,
+      base);
+  const cv::Mat frame(8, 8, CV_8UC3, cv::Scalar(0, 0, 0));
+  auto first = stage.step(frame);
+  ASSERT_TRUE(first) << first.error().message;
+  ASSERT_TRUE(first->parameters.has_value());
+  EXPECT_DOUBLE_EQ(first->parameters->state_machine.entry_threshold, 0.5);
+  EXPECT_DOUBLE_EQ(first->parameters->state_machine.exit_threshold, base.state_machine.exit_threshold);
+  auto same = stage.step(frame);
+  ASSERT_TRUE(same);
+  EXPECT_FALSE(same->changed);
+  EXPECT_FALSE(same->parameters.has_value());
+  auto urban = stage.step(frame);  // no preset: back to the base values
+  ASSERT_TRUE(urban);
+  ASSERT_TRUE(urban->parameters.has_value());
+  EXPECT_DOUBLE_EQ(urban->parameters->state_machine.entry_threshold, base.state_machine.entry_threshold);
+}
+
 TEST(SceneContextConfig, PresetsLoadOnlyTheNamedKeys) {
   auto c = parse_config(
       "scene_context:\n  enabled: true\n  model: s.onnx\n  names: n.txt\n  every_n_frames: 10\n"

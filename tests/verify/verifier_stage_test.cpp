@@ -84,6 +84,21 @@ TEST(VerifierStage, EveryFrameWithKOne) {
   EXPECT_EQ(calls.size(), 5U);
 }
 
+// Given c_yolo (the temporal core's), the stage gates on it, not on its own scoring of the detections.
+TEST(VerifierStage, GatesOnTheGivenCYolo) {
+  std::vector<int> calls;
+  VerifierStage stage(std::make_unique<CountingVerifier>(&calls), 1);
+  auto below = stage.step(frame_numbered(0), kAbove, 0.45, 0.45);  // at the gate: not verified
+  ASSERT_TRUE(below);
+  EXPECT_FALSE(below->has_value());
+  auto above = stage.step(frame_numbered(1), kBelow, 0.46, 0.45);
+  ASSERT_TRUE(above);
+  EXPECT_NEAR(above->value_or(-1), 0.1, 1e-12);
+  EXPECT_EQ(calls, (std::vector<int>{1}));
+  // Without a scorer the detections alone cannot be gated.
+  EXPECT_FALSE(stage.step(frame_numbered(2), kAbove, 0.45));
+}
+
 TEST(VerifierConfig, AutoIsTheContextVerifierForTheCueDetectorOnlyAndRoundTrips) {
   auto c = parse_config("", "test.yaml");
   ASSERT_TRUE(c);

@@ -34,7 +34,7 @@ TemporalConfig SceneContextStage::parameters_for(const std::string& label) const
   return it == config_.presets.end() ? base_ : apply_overrides(base_, it->second);
 }
 
-Result<SceneContextStep> SceneContextStage::step(const cv::Mat& frame_bgr, TemporalCore& core) {
+Result<SceneContextStep> SceneContextStage::step(const cv::Mat& frame_bgr) {
   SceneContextStep out;
   const std::int64_t frame = frame_++;
   if (frame % std::max(1, config_.every_n_frames) == 0) {
@@ -48,10 +48,16 @@ Result<SceneContextStep> SceneContextStage::step(const cv::Mat& frame_bgr, Tempo
       out.changed = true;
       ++changes_;
       const TemporalConfig p = parameters_for(now);
-      core.set_parameters(p.fusion, p.state_machine);
+      out.parameters = TemporalParameterChange{p.fusion, p.state_machine};
     }
   }
   out.label = vote_.current();
+  return out;
+}
+
+Result<SceneContextStep> SceneContextStage::step(const cv::Mat& frame_bgr, TemporalCore& core) {
+  auto out = step(frame_bgr);
+  if (out && out->parameters) core.set_parameters(out->parameters->fusion, out->parameters->state_machine);
   return out;
 }
 

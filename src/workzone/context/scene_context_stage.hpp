@@ -1,6 +1,6 @@
 #pragma once
 // Runs the scene classifier every k-th processed frame, smooths its labels with a short majority vote and,
-// when the smoothed label changes, switches the temporal core to that context's parameter preset.
+// when the smoothed label changes, returns that context's temporal parameters for the caller to apply.
 #include <cstdint>
 #include <deque>
 #include <memory>
@@ -27,10 +27,17 @@ class ContextVote {
   std::string current_;
 };
 
+/// The temporal parameters a context switch puts in force (TemporalCore::set_parameters).
+struct TemporalParameterChange {
+  FusionConfig fusion;
+  StateMachineConfig state_machine;
+};
+
 struct SceneContextStep {
   std::optional<SceneClassification> classification;  // set on frames where the classifier ran
   bool changed = false;                               // the smoothed label changed on this frame
   std::string label;                                  // smoothed label ("" before the first classification)
+  std::optional<TemporalParameterChange> parameters;  // set when `changed`: what the core runs with now
 };
 
 class SceneContextStage {
@@ -40,7 +47,9 @@ class SceneContextStage {
   SceneContextStage(std::unique_ptr<SceneClassifier> classifier, SceneContextConfig config,
                     TemporalConfig base);
 
-  /// Call once per processed frame before core.step().
+  /// Call once per processed frame before the temporal core's step; the caller applies `parameters`.
+  Result<SceneContextStep> step(const cv::Mat& frame_bgr);
+  /// step(frame_bgr), then applies the parameter change to `core`.
   Result<SceneContextStep> step(const cv::Mat& frame_bgr, TemporalCore& core);
 
   const std::string& label() const { return vote_.current(); }

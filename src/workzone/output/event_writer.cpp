@@ -24,6 +24,15 @@ Status EventWriter::write_transition(const TemporalOutput& r) {
   return write(j);
 }
 
+Status EventWriter::write_scene_context(std::int64_t frame, double time_sec, const std::string& context,
+                                        double probability) {
+  return write(nlohmann::json{{"type", "scene_context"},
+                              {"frame", frame},
+                              {"time_sec", time_sec},
+                              {"context", context},
+                              {"probability", probability}});
+}
+
 Status EventWriter::write(const nlohmann::json& event) {
   *out_ << event.dump() << '\n';
   out_->flush();

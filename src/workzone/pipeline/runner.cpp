@@ -5,17 +5,11 @@
 #include <filesystem>
 #include <fstream>
 
-#include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include "workzone/context/scene_context_stage.hpp"
 #include "workzone/detect/detector_factory.hpp"
 #include "workzone/detect/perception_io.hpp"
 #include "workzone/io/frame_source.hpp"
-#include "workzone/output/event_writer.hpp"
-#include "workzone/output/overlay.hpp"
-#include "workzone/output/timeline_writer.hpp"
+#include "workzone/output/file_sinks.hpp"
 #include "workzone/speed/speed_stage.hpp"
 #include "workzone/temporal/temporal_core.hpp"
 #include "workzone/verify/verifier_factory.hpp"
@@ -24,60 +18,7 @@
 namespace workzone {
 namespace fs = std::filesystem;
 
-std::string RunSummary::one_line() const {
-  char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "%lld frames (%.1f s of input) in %.2f s = %.1f fps | OUTSIDE %.1f s, APPROACHING %.1f s, "
-                "INSIDE %.1f s, "
-                "EXITING %.1f s | %d transitions | detector %s (preset %s), verifier %s, scene context %s",
-                static_cast<long long>(frames), seconds_media, seconds_wall, fps(), seconds_in_state[0],
-                seconds_in_state[1], seconds_in_state[2], seconds_in_state[3], transitions, detector.c_str(),
-                preset.c_str(), verifier.c_str(), scene_context.c_str());
-  std::string line = buf;
-  if (speed_reading)
-    line += " | speed " + speed_mode + ": " + std::to_string(speed_limits_confirmed) + " limits confirmed";
-  else
-    line += " | speed reading off" + (speed_warning.empty() ? std::string() : " (" + speed_warning + ")");
-  return line;
-}
-
 namespace {
-
-nlohmann::json summary_json(const RunSummary& s, const std::optional<std::string>& error) {
-  nlohmann::json j = {{"input", s.input_description},
-                      {"detector", s.detector},
-                      {"verifier", s.verifier},
-                      {"verifier_calls", s.verifier_calls},
-                      {"scene_context", s.scene_context},
-                      {"scene_context_changes", s.scene_context_changes},
-                      {"preset", s.preset},
-                      {"frames", s.frames},
-                      {"seconds_wall", s.seconds_wall},
-                      {"seconds_media", s.seconds_media},
-                      {"fps", s.fps()},
-                      {"transitions", s.transitions},
-                      {"seconds_in_state",
-                       {{"OUTSIDE", s.seconds_in_state[0]},
-                        {"APPROACHING", s.seconds_in_state[1]},
-                        {"INSIDE", s.seconds_in_state[2]},
-                        {"EXITING", s.seconds_in_state[3]}}}};
-  j["speed"] = {{"enabled", s.speed_reading},
-                {"mode", s.speed_mode},
-                {"limits_confirmed", s.speed_limits_confirmed},
-                {"readings", s.speed_readings},
-                {"ocr_passes", s.speed_ocr.passes},
-                {"ocr_full_frame_passes", s.speed_ocr.full_passes},
-                {"ocr_crops_read", s.speed_ocr.crops_read},
-                {"ocr_crops_skipped", s.speed_ocr.crops_skipped},
-                {"ocr_jobs_replaced", s.speed_ocr.jobs_replaced},
-                {"ocr_errors", s.speed_ocr.errors},
-                {"ocr_seconds", s.speed_ocr.ocr_seconds},
-                {"ocr_full_frame_seconds", s.speed_ocr.full_frame_seconds}};
-  if (!s.speed_warning.empty()) j["speed"]["warning"] = s.speed_warning;
-  j["complete"] = !error.has_value();
-  if (error) j["error"] = *error;
-  return j;
-}
 
 /// Where frames and their perception come from: live detection on a source, or a replayed trace
 /// (optionally aligned with the video it was recorded on, for the overlay).
@@ -134,20 +75,6 @@ class PerceptionFeed {
   std::int64_t last_frame_ = -1;
 };
 
-/// A small JPEG of each transition frame, for `workzone report` and for eyeballing a run.
-Status write_thumbnail(const fs::path& dir, const TemporalOutput& row, const cv::Mat& image) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  cv::Mat small;
-  const double scale = 320.0 / std::max(1, image.cols);
-  cv::resize(image, small, cv::Size(), scale, scale, cv::INTER_AREA);
-  const std::string name = std::to_string(row.frame) + "_" + to_string(row.transition->from) + "-" +
-                           to_string(row.transition->to) + ".jpg";
-  if (!cv::imwrite((dir / name).string(), small))
-    return fail((dir / name).string() + ": cannot write thumbnail");
-  return {};
-}
-
 }  // namespace
 
 Result<RunSummary> run_pipeline(const Config& requested, const RunOptions& options,
@@ -199,24 +126,6 @@ Result<RunSummary> run_pipeline(const Config& requested, const RunOptions& optio
   }
   if (options.max_frames) total = total < 0 ? *options.max_frames : std::min(total, *options.max_frames);
 
-  const fs::path out = options.out_dir;
-  auto timeline = TimelineWriter::create((out / "timeline.csv").string());
-  if (!timeline) return tl::unexpected(timeline.error());
-  auto events = EventWriter::create((out / "events.jsonl").string());
-  if (!events) return tl::unexpected(events.error());
-  std::optional<PerceptionWriter> perception_out;
-  if (!feed.replay || !options.save_perception.empty()) {
-    const std::string path =
-        options.save_perception.empty() ? (out / "perception.jsonl").string() : options.save_perception;
-    auto w = PerceptionWriter::create(path);
-    if (!w) return tl::unexpected(w.error());
-    perception_out = std::move(*w);
-  }
-  {
-    std::ofstream cfg(out / "config.yaml");
-    cfg << config_to_yaml(config);
-  }
-
   // One ONNX Runtime environment for every model-backed stage that runs.
   std::shared_ptr<InferenceRuntime> runtime;
   std::optional<Error> runtime_error;
@@ -249,9 +158,7 @@ Result<RunSummary> run_pipeline(const Config& requested, const RunOptions& optio
     if (!v) return tl::unexpected(v.error());
     if (*v) {
       summary.verifier = (*v)->name();
-      // The core's c_yolo: same cue groups and cue scoring as TemporalCore(config.temporal) below.
-      verifier.emplace(std::move(*v), CueScorer(config.temporal.cue_groups, config.temporal.cue_scoring),
-                       config.verifier.every_n_frames);
+      verifier.emplace(std::move(*v), config.verifier.every_n_frames);
     }
   }
   std::optional<SceneContextStage> scene_context;
@@ -300,118 +207,126 @@ Result<RunSummary> run_pipeline(const Config& requested, const RunOptions& optio
     }
   }
 
-  std::optional<std::ofstream> speed_log;  // every OCR reading, for diagnosing misses
-  if (speed) speed_log.emplace(out / "speed_readings.jsonl");
-
   TemporalCore core(config.temporal);
-  std::optional<OverlayRenderer> renderer;
-  std::optional<OverlayVideoWriter> video_out;
+
+  // The outputs, in the order they see each frame; summary.json last, so that it records the others'
+  // errors.
+  const fs::path out = options.out_dir;
+  std::vector<std::unique_ptr<FrameSink>> sinks;
+  const auto add = [&](auto created) -> Status {
+    if (!created) return tl::unexpected(created.error());
+    sinks.push_back(std::move(*created));
+    return {};
+  };
+  if (auto st = add(TimelineSink::create((out / "timeline.csv").string())); !st)
+    return tl::unexpected(st.error());
+  if (auto st = add(EventsSink::create((out / "events.jsonl").string())); !st)
+    return tl::unexpected(st.error());
+  sinks.push_back(std::make_unique<ThumbnailSink>((out / "thumbnails").string()));
+  if (speed) {
+    if (auto st = add(SpeedReadingsSink::create((out / "speed_readings.jsonl").string())); !st)
+      return tl::unexpected(st.error());
+  }
+  if (!feed.replay || !options.save_perception.empty()) {
+    const std::string path =
+        options.save_perception.empty() ? (out / "perception.jsonl").string() : options.save_perception;
+    if (auto st = add(PerceptionSink::create(path)); !st) return tl::unexpected(st.error());
+  }
   if (options.overlay) {
-    renderer.emplace(OverlayConfig{}, config.temporal.state_machine, core.scorer());
     const double fps = feed.source->info().fps > 0 ? feed.source->info().fps / options.stride : 30.0;
-    video_out.emplace((out / "overlay.mp4").string(), fps);
+    sinks.push_back(std::make_unique<OverlaySink>((out / "overlay.mp4").string(), fps,
+                                                  config.temporal.state_machine, core.scorer()));
+  }
+  for (const auto& make : options.extra_sinks) {
+    if (auto st = add(make()); !st) return tl::unexpected(st.error());
+  }
+  sinks.push_back(std::make_unique<SummarySink>((out / "summary.json").string()));
+  {
+    std::ofstream cfg(out / "config.yaml");
+    cfg << config_to_yaml(config);
   }
 
-  const auto write_summary = [&](const std::optional<std::string>& error) {
-    std::ofstream s(out / "summary.json");
-    s << summary_json(summary, error).dump(2) << '\n';
-  };
   const auto started = std::chrono::steady_clock::now();
-  const auto finish = [&](const std::optional<std::string>& error) {
+  std::optional<double> first_time, last_time;
+  // Finishes every sink (complete or not) and returns the first error: the run's, else a sink's.
+  const auto finish = [&](std::optional<Error> error) -> Status {
     summary.seconds_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    write_summary(error);
+    if (first_time && last_time) summary.seconds_media = *last_time - *first_time;
+    if (error) summary.error = error->message;
+    for (auto& sink : sinks) {
+      Status st = sink->finish(summary);
+      if (!st && !error) {
+        error = st.error();
+        summary.error = error->message;
+      }
+    }
+    if (error) return tl::unexpected(*error);
+    return {};
+  };
+  const auto stop = [&](Error e) -> Result<RunSummary> {
+    (void)finish(e);
+    return tl::unexpected(std::move(e));
+  };
+  const auto write_all = [&](const auto& write) -> Status {
+    for (auto& sink : sinks) {
+      if (Status st = write(*sink); !st) return st;
+    }
+    return {};
   };
 
-  std::optional<double> first_time, last_time;
   ZoneState last_state = ZoneState::kOutside;
   while (!options.max_frames || summary.frames < *options.max_frames) {
     auto item = feed.next();
-    if (!item) {
-      finish(item.error().message);
-      return tl::unexpected(item.error());
-    }
+    if (!item) return stop(item.error());
     if (!*item) break;
-    auto& [perception, image] = **item;
+    FrameResult frame;
+    frame.perception = std::move((*item)->first);
+    frame.image = std::move((*item)->second);
+    FramePerception& perception = frame.perception;
     // Scene context first: a context switch changes the gate and thresholds this frame already uses.
-    std::optional<nlohmann::json> context_event;
     if (scene_context) {
-      auto c = scene_context->step(image, core);
-      if (!c) {
-        const Error e{"frame " + std::to_string(perception.frame) + ": " + c.error().message};
-        finish(e.message);
-        return tl::unexpected(e);
-      }
+      auto c = scene_context->step(frame.image);
+      if (!c) return stop(Error{"frame " + std::to_string(perception.frame) + ": " + c.error().message});
+      if (c->parameters) core.set_parameters(c->parameters->fusion, c->parameters->state_machine);
       summary.scene_context_changes = scene_context->changes();
-      if (c->changed)
-        context_event = nlohmann::json{{"type", "scene_context"},
-                                       {"frame", perception.frame},
-                                       {"time_sec", perception.time_sec},
-                                       {"context", c->label},
-                                       {"probability", c->classification->probability}};
+      if (c->changed) frame.scene_context = SceneContextChange{c->label, c->classification->probability};
     }
     if (verifier) {
-      auto clip = verifier->step(image, perception.detections, core.fusion().clip_gate);
-      if (!clip) {
-        const Error e{"frame " + std::to_string(perception.frame) + ": " + clip.error().message};
-        finish(e.message);
-        return tl::unexpected(e);
-      }
+      auto clip = verifier->step(frame.image, perception.detections, core.c_yolo(perception),
+                                 core.fusion().clip_gate);
+      if (!clip)
+        return stop(Error{"frame " + std::to_string(perception.frame) + ": " + clip.error().message});
       perception.clip = *clip;  // also recorded in perception.jsonl, so a replay reproduces the run
       summary.verifier_calls = verifier->calls();
     }
-    const TemporalOutput row = core.step(perception);
+    frame.temporal = core.step(perception);
+    const TemporalOutput& row = frame.temporal;
     if (last_time) summary.seconds_in_state[static_cast<int>(last_state)] += row.time_sec - *last_time;
     if (!first_time) first_time = row.time_sec;
     last_time = row.time_sec;
     last_state = row.state;
     if (row.transition) ++summary.transitions;
 
-    SpeedStepOutput speed_out;
-    if (speed && !image.empty()) {
-      speed_out = speed->step(perception, image, row.state);
+    if (speed && !frame.image.empty()) {
+      frame.speed = speed->step(perception, frame.image, row.state);
       summary.speed_limits_confirmed = speed->limits_confirmed();
       summary.speed_readings = speed->readings();
     }
 
-    Status st = timeline->write(row, perception.detections.size(), speed_out.columns);
-    if (st && context_event) st = events->write(*context_event);
-    if (st && row.transition) st = events->write_transition(row);
-    if (st && row.transition && !image.empty()) st = write_thumbnail(out / "thumbnails", row, image);
-    for (const auto& e : speed_out.events)
-      if (st) st = events->write(e);
-    if (speed_log && !speed_out.readings.empty()) {
-      for (const auto& r : speed_out.readings) *speed_log << r.dump() << '\n';
-      speed_log->flush();
-    }
-    if (st && perception_out) st = perception_out->write(perception);
-    if (st && renderer && !image.empty())
-      st = video_out->write(renderer->render(image, perception.detections, row, speed_out.columns));
-    if (!st) {
-      finish(st.error().message);
-      return tl::unexpected(st.error());
-    }
+    if (Status st = write_all([&](FrameSink& s) { return s.write(frame); }); !st) return stop(st.error());
     ++summary.frames;
     if (progress && (summary.frames % 16 == 0)) progress({summary.frames, total});
   }
-  if (first_time && last_time) summary.seconds_media = *last_time - *first_time;
   if (speed) {
     // Async: readings still in the OCR worker at the end of the input are applied to the last frame.
     const SpeedStepOutput tail = speed->finish(last_state);
-    Status st;
-    for (const auto& e : tail.events)
-      if (st) st = events->write(e);
-    for (const auto& r : tail.readings) *speed_log << r.dump() << '\n';
-    speed_log->flush();
-    if (!st) {
-      finish(st.error().message);
-      return tl::unexpected(st.error());
-    }
+    if (Status st = write_all([&](FrameSink& s) { return s.write_late(tail); }); !st) return stop(st.error());
     summary.speed_limits_confirmed = speed->limits_confirmed();
     summary.speed_readings = speed->readings();
     summary.speed_ocr = speed->reader().stats();
   }
   if (progress) progress({summary.frames, summary.frames});
-  finish(std::nullopt);
+  if (Status st = finish(std::nullopt); !st) return tl::unexpected(st.error());
   if (summary.frames == 0) return fail("no frames were processed from " + summary.input_description);
   return summary;
 }

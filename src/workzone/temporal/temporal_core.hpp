@@ -40,7 +40,7 @@ class TemporalCore {
     TemporalOutput out;
     out.frame = perception.frame;
     out.time_sec = perception.time_sec;
-    out.c_yolo = scorer_.score(perception.detections);
+    out.c_yolo = c_yolo(perception);
     out.c_clip = perception.clip;
     out.c_fused = fuse_scores(out.c_yolo, perception.clip, fusion_);
     out.c_ema = ema_.update(out.c_fused);
@@ -48,6 +48,9 @@ class TemporalCore {
     out.state = machine_.state();
     return out;
   }
+
+  /// The c_yolo step() computes for `perception` (the verifier's gate is this value).
+  double c_yolo(const FramePerception& perception) const { return scorer_.score(perception.detections); }
 
   const CueScorer& scorer() const { return scorer_; }
   const FusionConfig& fusion() const { return fusion_; }
