@@ -21,3 +21,14 @@ foreach(dir ${WORKZONE_TEST_DIRS})
     endif()
   endif()
 endforeach()
+
+# Leave-one-clip-out cross-validation of the crop verifier and the cue preset on the labelled shared clips
+# (tools/crop_verifier/cv.py with the shipped fold models): fails when the held-out mean frame accuracy drops
+# below the figure the README states. Not under the sanitizers (it runs ~30 plain runs of workzone).
+if(NOT WORKZONE_SANITIZE)
+  add_test(NAME CropVerifier.CrossValidatedFrameAccuracy
+    COMMAND ${WORKZONE_SYSTEM_PYTHON} ${CMAKE_SOURCE_DIR}/tools/crop_verifier/cv.py
+      --workzone $<TARGET_FILE:workzone> --out ${CMAKE_BINARY_DIR}/cv --rerun --check-min 0.67)
+  set_tests_properties(CropVerifier.CrossValidatedFrameAccuracy PROPERTIES
+    SKIP_RETURN_CODE 77 TIMEOUT 1200 ENVIRONMENT "WORKZONE_SHARED_DIR=${CMAKE_SOURCE_DIR}/../shared")
+endif()

@@ -169,9 +169,9 @@ TEST(ConfigPreset, ExplicitKeysWinOverThePreset) {
                    kCueTemporalPreset.state_machine.approach_threshold);
   EXPECT_DOUBLE_EQ(c->temporal.fusion.clip_gate, kCueTemporalPreset.fusion.clip_gate);
   // An explicit key equal to the paper's value is still explicit.
-  auto same = parse_config("state_machine:\n  approach_threshold: 0.30\n", "t.yaml");
+  auto same = parse_config("fusion:\n  ema_beta: 0.3\n", "t.yaml");
   ASSERT_TRUE(same) << same.error().message;
-  EXPECT_DOUBLE_EQ(same->temporal.state_machine.approach_threshold, 0.30);
+  EXPECT_DOUBLE_EQ(same->temporal.fusion.ema_beta, 0.3);
   EXPECT_DOUBLE_EQ(same->temporal.state_machine.entry_threshold,
                    kCueTemporalPreset.state_machine.entry_threshold);
 }

@@ -1,6 +1,6 @@
-// Development harness on the shared real clips: CueDetector + TemporalCore with default configs, scored
-// against tests/data/labels/clips.json with the reference metric definitions. Prints one line per clip.
-// Skips when ../shared is absent. Set WORKZONE_CUE_OUT=DIR to also write <clip>_timeline.csv files and
+// Development harness on the shared real clips: the default pipeline (run_pipeline, speed reading off),
+// scored against tests/data/labels/clips.json with the reference metric definitions. Prints one line per
+// clip. Skips when ../shared is absent. Set WORKZONE_CUE_OUT=DIR to also write <clip>_timeline.csv files and
 // WORKZONE_CUE_DEBUG=DIR to write every 15th frame with the detections drawn, WORKZONE_CUE_CONFIG=FILE.yaml
 // to run another configuration, WORKZONE_CUE_DARKEN=F to scale every frame's brightness by F (plus sensor
 // noise) to measure the low-light path.
@@ -8,7 +8,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
+
+#include <unistd.h>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -20,6 +23,7 @@
 #include "workzone/detect/cue_detector.hpp"
 #include "workzone/eval/dataset.hpp"
 #include "workzone/eval/metrics.hpp"
+#include "workzone/pipeline/runner.hpp"
 #include "workzone/temporal/temporal_core.hpp"
 
 namespace fs = std::filesystem;
@@ -42,48 +46,67 @@ std::string env_or_empty(const char* name) {
 
 ClipRun run_clip(const fs::path& video, const Config& config, const std::string& debug_dir, double darken) {
   ClipRun run;
-  cv::VideoCapture cap(video.string());
-  if (!cap.isOpened()) return run;
-  run.fps = cap.get(cv::CAP_PROP_FPS);
-  if (!(run.fps > 0)) run.fps = 30;
-  CueDetector detector(config.cue_detector);
-  TemporalCore core(config.temporal);
-  cv::Mat frame;
-  cv::RNG rng(7);
-  for (std::int64_t i = 0; cap.read(frame); ++i) {
-    if (darken != 1.0) {
-      cv::Mat noise(frame.size(), CV_16SC3);
-      rng.fill(noise, cv::RNG::NORMAL, 0, 3);
-      cv::Mat f16;
-      frame.convertTo(f16, CV_16SC3, darken);
-      cv::add(f16, noise, f16);
-      f16.convertTo(frame, CV_8UC3);
-    }
-    auto dets = detector.detect(frame);
-    EXPECT_TRUE(dets.has_value());
-    if (!dets) break;
-    if (detector.last_frame_night()) run.night_frames += 1;
-    FramePerception p{i, static_cast<double>(i) / run.fps, *dets, std::nullopt};
-    const TemporalOutput out = core.step(p);
-    run.frames.push_back(i);
-    run.states.push_back(eval::normalise_state_label(to_string(out.state)));
-    run.c_yolo.push_back(out.c_yolo);
-    if (!debug_dir.empty() && i % 15 == 0) {
-      cv::Mat vis = frame.clone();
-      for (const Detection& d : *dets) {
-        cv::rectangle(vis, d.box, {0, 255, 0}, 1);
-        char text[96];
-        std::snprintf(text, sizeof text, "%s %.2f", d.class_name.c_str(), d.score);
-        cv::putText(vis, text, d.box.tl() + cv::Point2f(0, -2), cv::FONT_HERSHEY_PLAIN, 0.8, {0, 255, 255},
-                    1);
+  if (darken != 1.0 || !debug_dir.empty()) {
+    // Tuning aids on the detector alone: no verifier, the frames darkened or drawn.
+    cv::VideoCapture cap(video.string());
+    if (!cap.isOpened()) return run;
+    run.fps = cap.get(cv::CAP_PROP_FPS) > 0 ? cap.get(cv::CAP_PROP_FPS) : 30.0;
+    CueDetector detector(config.cue_detector);
+    TemporalCore core(config.temporal);
+    cv::Mat frame;
+    cv::RNG rng(7);
+    for (std::int64_t i = 0; cap.read(frame); ++i) {
+      if (darken != 1.0) {
+        cv::Mat noise(frame.size(), CV_16SC3);
+        rng.fill(noise, cv::RNG::NORMAL, 0, 3);
+        cv::Mat f16;
+        frame.convertTo(f16, CV_16SC3, darken);
+        cv::add(f16, noise, f16);
+        f16.convertTo(frame, CV_8UC3);
       }
-      char banner[96];
-      std::snprintf(banner, sizeof banner, "%lld %s y=%.2f ema=%.2f", static_cast<long long>(i),
-                    to_string(out.state), out.c_yolo, out.c_ema);
-      cv::putText(vis, banner, {5, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 0, 255}, 2);
-      cv::imwrite(debug_dir + "/" + video.stem().string() + "_" + std::to_string(i) + ".png", vis);
+      auto dets = detector.detect(frame);
+      EXPECT_TRUE(dets.has_value());
+      if (!dets) break;
+      if (detector.last_frame_night()) run.night_frames += 1;
+      const TemporalOutput out =
+          core.step(FramePerception{i, static_cast<double>(i) / run.fps, *dets, std::nullopt});
+      run.frames.push_back(i);
+      run.states.push_back(eval::normalise_state_label(to_string(out.state)));
+      run.c_yolo.push_back(out.c_yolo);
+      if (!debug_dir.empty() && i % 15 == 0) {
+        cv::Mat vis = frame.clone();
+        for (const Detection& d : *dets) cv::rectangle(vis, d.box, {0, 255, 0}, 1);
+        cv::imwrite(debug_dir + "/" + video.stem().string() + "_" + std::to_string(i) + ".png", vis);
+      }
     }
+    return run;
   }
+  // What `workzone run` does (crop verifier and scene verifier included), speed reading off.
+  const fs::path out =
+      fs::temp_directory_path() / ("wz_cueclips_" + std::to_string(::getpid()) + "_" + video.stem().string());
+  RunOptions o;
+  o.input = video.string();
+  o.out_dir = out.string();
+  o.speed_mode = "off";
+  // A truncated video (negatives/test_small1.mp4 ends 3 frames early) is an error after its frames.
+  auto summary = run_pipeline(config, o);
+  if (!summary) std::printf("%s: %s\n", video.filename().c_str(), summary.error().message.c_str());
+  std::ifstream csv(out / "timeline.csv");
+  std::string line;
+  std::getline(csv, line);  // header: frame,time_sec,state,c_yolo,...
+  while (std::getline(csv, line)) {
+    std::stringstream row(line);
+    std::string frame, time, state, c_yolo;
+    std::getline(row, frame, ',');
+    std::getline(row, time, ',');
+    std::getline(row, state, ',');
+    std::getline(row, c_yolo, ',');
+    run.frames.push_back(std::stoll(frame));
+    run.states.push_back(eval::normalise_state_label(state));
+    run.c_yolo.push_back(std::stod(c_yolo));
+  }
+  std::error_code ec;
+  fs::remove_all(out, ec);
   return run;
 }
 
@@ -187,10 +210,10 @@ TEST(CueClips, RealClipsAgainstDevelopmentLabels) {
   // The negatives are ~14 s in all, so one APPROACHING activation is already far above the 5/h budget.
   if (only.empty() && darken == 1.0 && env_or_empty("WORKZONE_CUE_CONFIG").empty()) {
     EXPECT_EQ(neg_app, 0);
-    // Regression floors just under the cue preset's development result (all 10 zones reached, one
-    // zone entered twice, mean frame accuracy 0.76 without a verifier).
+    // Regression floors just under the default pipeline's result on the clips its model was trained on
+    // (in-sample; the held-out figure is CropVerifier.CrossValidatedFrameAccuracy's).
     EXPECT_EQ(gt_hit, gt_events);
     EXPECT_GE(pred_hit, pred_events - 1);
-    EXPECT_GE(acc_sum / n_clips, 0.72);
+    EXPECT_GE(acc_sum / n_clips, 0.78);
   }
 }

@@ -22,6 +22,7 @@ void visit_config(V& v, C& c) {
     visit_fields(s, c.detector);
     s.section("cue", [&](auto& q) { visit_fields(q, c.cue_detector); });
   });
+  v.section("crop_verifier", [&](auto& s) { visit_fields(s, c.crop_verifier); });
   v.section("speed", [&](auto& s) { visit_fields(s, c.speed); });
   v.section("verifier", [&](auto& s) { visit_fields(s, c.verifier); });
   v.section("scene_context", [&](auto& s) { visit_fields(s, c.scene_context); });

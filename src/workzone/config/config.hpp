@@ -11,6 +11,7 @@
 #include "workzone/detect/detector_config.hpp"
 #include "workzone/speed/speed_reader_config.hpp"
 #include "workzone/temporal/temporal_core.hpp"
+#include "workzone/verify/crop_verifier_config.hpp"
 #include "workzone/verify/verifier_config.hpp"
 
 namespace workzone {
@@ -32,10 +33,11 @@ struct Config {
   // Default-constructed = what an empty YAML gives: auto with no detector.model runs the cue detector,
   // so the defaults carry the cue preset (parse_config("") == Config{}).
   TemporalConfig temporal =
-      preset_temporal(kPresetCue);  // YAML: fusion.*, state_machine.*, cue_groups.*, cue_scoring.*
-  DetectorConfig detector;          // YAML: detector.*
-  CueDetectorConfig cue_detector;   // YAML: detector.cue.*
-  SpeedConfig speed;                // YAML: speed.* (speed.ocr.*, speed.confirm.*)
+      preset_temporal(kPresetCue);   // YAML: fusion.*, state_machine.*, cue_groups.*, cue_scoring.*
+  DetectorConfig detector;           // YAML: detector.*
+  CueDetectorConfig cue_detector;    // YAML: detector.cue.*
+  CropVerifierConfig crop_verifier;  // YAML: crop_verifier.*
+  SpeedConfig speed;                 // YAML: speed.* (speed.ocr.*, speed.confirm.*)
 
   // Image-level model stages, off by default (no weights ship with workzone).
   VerifierConfig verifier;           // YAML: verifier.* (verifier.clip.*)

@@ -123,29 +123,24 @@ void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, Cu
   v.integer("night_v_min", c.night_v_min, 0, 255);
 }
 
-/// Temporal preset for this detector (`preset: cue`, and what `preset: auto` selects when the cue detector
-/// runs). The detector finds channelization far more reliably than workers or vehicles (on the labelled
-/// development clips: a channelization detection in 97% of INSIDE frames and 74% of APPROACHING frames, mean
-/// best score 0.82 vs 0.49; workers and vehicles fire in ~50% / ~30% of frames of either state), so the
-/// paper's equal-weight mean over four groups buried the one reliable cue: c_yolo stayed near 0.25-0.5 inside
-/// zones and INSIDE came 5.6 s late on average (frame accuracy 0.47, 8/10 zones entered).
-/// Where the numbers come from: per-frame traces of the 10 labelled clips + 4 negatives (tests/data/labels),
-/// `tools/tune_cue_preset.py` (a grid over group weights, crowd gain, EMA and thresholds, the same rules as
-/// the C++ core), 2-fold split A = boston, chicago, denver, indianapolis, phoenix / B = the other five, the
-/// negatives in both. Chosen from the plateau where both folds reach every zone with no false INSIDE and no
-/// APPROACHING on a negative: mean frame accuracy 0.76 (A 0.68 / B 0.84), INSIDE event recall 10/10,
-/// precision 10/10 (reference harness). approach_threshold 0.15 rather than the slightly better 0.10: 0.10
-/// with ema_beta 0.05 already activated on a negative clip. The slow EMA (time constant ~1.1 s at 30 fps)
-/// and the long outside confirmation remove the flicker of a per-frame colour detector.
-/// clip_gate and yolo_weight stay the paper's: the traces carry no verifier score.
+/// Temporal preset for this detector with the learned crop verifier (`preset: cue`, and what `preset: auto`
+/// selects when the cue detector runs). Detections are the verifier's class probabilities (verify/
+/// crop_verifier.hpp), so c_yolo is a mean of probabilities over the four groups, and the scene verifier's
+/// "alongside" term (devices near and to the side) carries much of the INSIDE evidence.
+/// Chosen by leave-one-clip-out cross-validation on the labelled shared clips (tools/crop_verifier/cv.py
+/// --grid fusion, docs/results.md): for each clip, fold models trained without it and parameters chosen on the
+/// other nine; held-out mean frame accuracy 0.678, every zone but one entered, no activation on the freeway
+/// clips. These values are the ones the same search picks on all ten clips. Floors, not fitted: an
+/// activation needs c_ema >= 0.05 and a detection >= 0.2 probable (the labelled freeway is only 17 s long).
+/// ema_beta 0.0328 is a 1 s time constant at 30 fps.
 struct CueTemporalPreset {
-  FusionConfig fusion{.clip_gate = 0.45, .yolo_weight = 0.6, .ema_beta = 0.03};
-  StateMachineConfig state_machine{.approach_threshold = 0.15,
-                                   .entry_threshold = 0.55,
-                                   .exit_threshold = 0.25,
+  FusionConfig fusion{.clip_gate = 0.15, .yolo_weight = 0.45, .ema_beta = 0.0328};
+  StateMachineConfig state_machine{.approach_threshold = 0.05,
+                                   .entry_threshold = 0.20,
+                                   .exit_threshold = 0.05,
                                    .outside_confirm_s = 3.0,
                                    .approach_timeout_s = 40.0};
-  double channelization_weight = 4.0;
+  double channelization_weight = 1.0;
   double signage_weight = 1.0;
   double equipment_weight = 0.25;
   double personnel_weight = 0.25;

@@ -9,10 +9,11 @@ std::string RunSummary::one_line() const {
   std::snprintf(buf, sizeof buf,
                 "%lld frames (%.1f s of input) in %.2f s = %.1f fps | OUTSIDE %.1f s, APPROACHING %.1f s, "
                 "INSIDE %.1f s, "
-                "EXITING %.1f s | %d transitions | detector %s (preset %s), verifier %s, scene context %s",
+                "EXITING %.1f s | %d transitions | detector %s (preset %s), crop verifier %s, verifier %s, "
+                "scene context %s",
                 static_cast<long long>(frames), seconds_media, seconds_wall, fps(), seconds_in_state[0],
                 seconds_in_state[1], seconds_in_state[2], seconds_in_state[3], transitions, detector.c_str(),
-                preset.c_str(), verifier.c_str(), scene_context.c_str());
+                preset.c_str(), crop_verifier.c_str(), verifier.c_str(), scene_context.c_str());
   std::string line = buf;
   if (speed_reading)
     line += " | speed " + speed_mode + ": " + std::to_string(speed_limits_confirmed) + " limits confirmed";
@@ -26,6 +27,11 @@ nlohmann::json summary_json(const RunSummary& s) {
                       {"detector", s.detector},
                       {"verifier", s.verifier},
                       {"verifier_calls", s.verifier_calls},
+                      {"crop_verifier",
+                       {{"model", s.crop_verifier},
+                        {"proposals", s.crop_verifier_stats.proposals},
+                        {"classified", s.crop_verifier_stats.classified},
+                        {"rejected", s.crop_verifier_stats.rejected}}},
                       {"scene_context", s.scene_context},
                       {"scene_context_changes", s.scene_context_changes},
                       {"preset", s.preset},

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "workzone/speed/speed_reader.hpp"
+#include "workzone/verify/crop_verifier.hpp"
 
 namespace workzone {
 
@@ -16,6 +17,8 @@ struct RunSummary {
   std::string input_description;
   std::string detector;  // which detector ran ("replay:<file>" when replaying)
   std::string verifier = "none";
+  std::string crop_verifier = "none";  // the learned crop verifier that re-scored proposals, if any
+  CropVerifierStats crop_verifier_stats;
   std::string preset;       // temporal preset in force ("paper" or "cue")
   std::int64_t frames = 0;  // processed frames
   double seconds_wall = 0.0;

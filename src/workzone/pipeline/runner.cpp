@@ -82,6 +82,9 @@ Result<RunSummary> run_pipeline(const Config& requested, const RunOptions& optio
   // A replayed trace may come from any detector, so `preset: auto` means the paper's values there.
   Config config = requested;
   if (!options.replay_perception.empty()) apply_preset(config, /*replaying_perception=*/true);
+  // The crop verifier judges the cue detector's proposals, so the detector proposes down to its threshold.
+  if (resolve_crop_verifier(config, !options.replay_perception.empty()) == kCropVerifierOnnx)
+    config.cue_detector.min_score = config.crop_verifier.proposal_min_score;
 
   if (options.input.empty() && options.replay_perception.empty())
     return fail("nothing to run: give an input (video, folder, camera, pipeline) or --replay-perception");
@@ -144,6 +147,18 @@ Result<RunSummary> run_pipeline(const Config& requested, const RunOptions& optio
   // Scene verification and scene context need pixels: a replay without the video cannot run them.
   std::optional<VerifierStage> verifier;
   const bool replaying = !options.replay_perception.empty();
+  std::unique_ptr<CropVerifier> crop_verifier;
+  if (resolve_crop_verifier(config, replaying) != kCropVerifierNone) {
+    if (!feed.source)
+      return fail(
+          "crop_verifier.type onnx needs the video (--input) to verify proposals when replaying perception");
+    auto rt = shared_runtime();
+    if (!rt) return tl::unexpected(rt.error());
+    auto cv = make_crop_verifier(config, *rt, replaying);
+    if (!cv) return tl::unexpected(cv.error());
+    crop_verifier = std::move(*cv);
+    summary.crop_verifier = crop_verifier->name();
+  }
   if (const std::string type = resolve_verifier(config, replaying); type != kVerifierNone) {
     if (!feed.source)
       return fail("verifier.type " + type +
@@ -283,6 +298,15 @@ Result<RunSummary> run_pipeline(const Config& requested, const RunOptions& optio
     frame.perception = std::move((*item)->first);
     frame.image = std::move((*item)->second);
     FramePerception& perception = frame.perception;
+    // The crop verifier first: every later stage sees verified detections, and perception.jsonl records
+    // them, so a replay reproduces the run without the model.
+    if (crop_verifier && !frame.image.empty()) {
+      auto verified = crop_verifier->step(frame.image, perception.detections, perception.time_sec);
+      if (!verified)
+        return stop(Error{"frame " + std::to_string(perception.frame) + ": " + verified.error().message});
+      perception.detections = std::move(*verified);
+      summary.crop_verifier_stats = crop_verifier->stats();
+    }
     // Scene context first: a context switch changes the gate and thresholds this frame already uses.
     if (scene_context) {
       auto c = scene_context->step(frame.image);

@@ -14,6 +14,27 @@ std::string resolve_verifier(const Config& config, bool replaying_perception) {
   return cue_runs ? kVerifierContext : kVerifierNone;
 }
 
+namespace {
+bool cue_detector_runs(const Config& config) {
+  const DetectorConfig& d = config.detector;
+  return d.kind == "cue" || (d.kind == "auto" && d.model.empty());
+}
+}  // namespace
+
+std::string resolve_crop_verifier(const Config& config, bool replaying_perception) {
+  if (config.crop_verifier.type != kCropVerifierAuto) return config.crop_verifier.type;
+  return !replaying_perception && cue_detector_runs(config) ? kCropVerifierOnnx : kCropVerifierNone;
+}
+
+Result<std::unique_ptr<CropVerifier>> make_crop_verifier(const Config& config,
+                                                         std::shared_ptr<InferenceRuntime> runtime,
+                                                         bool replaying_perception) {
+  if (resolve_crop_verifier(config, replaying_perception) == kCropVerifierNone)
+    return std::unique_ptr<CropVerifier>();
+  if (!runtime) return fail("crop_verifier needs ONNX Runtime, which could not be started");
+  return CropVerifier::create(std::move(runtime), config.crop_verifier);
+}
+
 Result<std::unique_ptr<SceneVerifier>> make_verifier(const Config& config,
                                                      std::shared_ptr<InferenceRuntime> runtime,
                                                      bool replaying_perception) {

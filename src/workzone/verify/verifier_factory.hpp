@@ -3,6 +3,7 @@
 
 #include "workzone/config/config.hpp"
 #include "workzone/core/inference_runtime.hpp"
+#include "workzone/verify/crop_verifier.hpp"
 #include "workzone/verify/scene_verifier.hpp"
 
 namespace workzone {
@@ -17,5 +18,14 @@ std::string resolve_verifier(const Config& config, bool replaying_perception = f
 Result<std::unique_ptr<SceneVerifier>> make_verifier(const Config& config,
                                                      std::shared_ptr<InferenceRuntime> runtime,
                                                      bool replaying_perception = false);
+
+/// What `crop_verifier.type` resolves to: "none" or "onnx" ("auto" -> "onnx" when the cue detector runs and
+/// no perception is replayed).
+std::string resolve_crop_verifier(const Config& config, bool replaying_perception = false);
+
+/// The crop verifier the resolved type asks for, or nullptr for "none".
+Result<std::unique_ptr<CropVerifier>> make_crop_verifier(const Config& config,
+                                                         std::shared_ptr<InferenceRuntime> runtime,
+                                                         bool replaying_perception = false);
 
 }  // namespace workzone
