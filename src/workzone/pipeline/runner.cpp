@@ -410,6 +410,12 @@ Result<RunSummary> run_pipeline(const Config& requested, const RunOptions& optio
     summary.speed_readings = speed->readings();
     summary.speed_ocr = speed->reader().stats();
   }
+  if (video_out) {
+    if (Status st = video_out->close(); !st) {
+      finish(st.error().message);
+      return tl::unexpected(st.error());
+    }
+  }
   if (progress) progress({summary.frames, summary.frames});
   finish(std::nullopt);
   if (summary.frames == 0) return fail("no frames were processed from " + summary.input_description);
