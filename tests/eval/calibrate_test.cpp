@@ -127,8 +127,25 @@ TEST(EvalHtml, Base64AndSelfContainedPage) {
   EXPECT_NE(html->find("data:image/png;base64,iVBORw0KGgo"), std::string::npos);  // PNG magic, inlined
   EXPECT_NE(html->find("<td>frame_accuracy</td><td>0.5000</td>"), std::string::npos);
   EXPECT_EQ(html->find("src=\"http"), std::string::npos);
+  EXPECT_EQ(html->find("<video"), std::string::npos);  // no overlay, no video
   fs::remove_all(d);
   EXPECT_FALSE(build_html_report(d.string()));
+}
+
+TEST(EvalHtml, EmbedsAnOverlayVideoInline) {
+  const fs::path d = fs::temp_directory_path() / ("workzone_eval_html_video_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d / "runs" / "drive");
+  // The bytes need not be a real video: the page inlines what is there, base64-encoded.
+  std::ofstream(d / "runs" / "drive" / "overlay.mp4", std::ios::binary) << "foobar";
+  std::ofstream(d / "runs" / "drive" / "drive.mp4", std::ios::binary) << "not an overlay";
+  auto html = build_html_report(d.string());
+  ASSERT_TRUE(html) << html.error().message;
+  EXPECT_NE(html->find("<video controls"), std::string::npos);
+  EXPECT_NE(html->find("src=\"data:video/mp4;base64,Zm9vYmFy\""), std::string::npos);
+  EXPECT_NE(html->find("<figcaption>runs/drive/overlay.mp4</figcaption>"), std::string::npos);
+  EXPECT_EQ(html->find("bm90IGFuIG92ZXJsYXk"), std::string::npos);  // the input video is not embedded
+  fs::remove_all(d);
 }
 
 }  // namespace

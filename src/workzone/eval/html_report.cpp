@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +18,10 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
+
+// Overlay videos up to this size are inlined (base64 adds a third); H.264 at the overlay's quality is
+// about 0.5 MB per minute of 960x540 video.
+constexpr std::uintmax_t kMaxInlineVideoBytes = 48ULL << 20;
 
 std::string escape(const std::string& s) {
   std::string out;
@@ -217,9 +222,11 @@ Result<std::string> build_html_report(const std::string& run_dir) {
   }
   std::vector<fs::path> plots;
   std::vector<fs::path> thumbs;
+  std::vector<fs::path> videos;
   for (auto it = fs::recursive_directory_iterator(run_dir, ec);
        !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
     if (!it->is_regular_file()) continue;
+    if (it->path().filename() == "overlay.mp4") videos.push_back(it->path());
     std::string ext = it->path().extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(),
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
@@ -234,6 +241,19 @@ Result<std::string> build_html_report(const std::string& run_dir) {
     const std::string s = p.stem().string();
     return s == "transition_tolerance" || s == "pareto";
   });
+  std::sort(videos.begin(), videos.end());
+  if (!videos.empty()) h << "<h2>Overlay videos</h2>";
+  for (const auto& p : videos) {
+    // Inlined while the page stays a reasonable size; a larger video is linked (relative to RUN_DIR, where
+    // the page is written by default).
+    const std::string rel = fs::relative(p, run_dir).string();
+    h << "<figure><video controls muted playsinline preload=metadata style=\"max-width:100%\" src=\"";
+    if (fs::file_size(p, ec) <= kMaxInlineVideoBytes && !ec)
+      h << "data:video/mp4;base64," << base64_encode(read_bytes(p));
+    else
+      h << escape(rel);
+    h << "\"></video><figcaption>" << escape(rel) << "</figcaption></figure>";
+  }
   if (!plots.empty()) h << "<h2>Plots</h2>";
   for (const auto& p : plots) {
     h << "<figure><img alt=\"" << escape(p.filename().string()) << "\" src=\"data:image/png;base64,"
@@ -249,8 +269,10 @@ Result<std::string> build_html_report(const std::string& run_dir) {
     }
     h << "</div>";
   }
-  if (!any && plots.empty() && thumbs.empty()) {
-    return fail(run_dir + ": nothing to report (no metrics.json, calibration.json, ablation.json or images)");
+  if (!any && plots.empty() && thumbs.empty() && videos.empty()) {
+    return fail(
+        run_dir +
+        ": nothing to report (no metrics.json, calibration.json, ablation.json, images or overlay.mp4)");
   }
   h << "</body></html>\n";
   return h.str();
