@@ -14,8 +14,16 @@ int exit_code() { return g_exit_code; }
 void add_config_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("config", "Validate a config file and print the effective configuration");
   auto path = std::make_shared<std::string>();
-  cmd->add_option("file", *path, "YAML config (omit to print the documented defaults)");
-  cmd->callback([path] {
+  auto reference = std::make_shared<bool>(false);
+  auto* file = cmd->add_option("file", *path, "YAML config (omit to print the documented defaults)");
+  cmd->add_flag("--reference-markdown", *reference,
+                "Print every key with its default, range and description as Markdown (docs/config.md)")
+      ->excludes(file);
+  cmd->callback([path, reference] {
+    if (*reference) {
+      std::cout << config_reference_markdown();
+      return;
+    }
     Result<Config> config = path->empty() ? Result<Config>(Config{}) : load_config(*path);
     if (!config) {
       std::cerr << "workzone: " << config.error().message << "\n";

@@ -13,26 +13,49 @@ namespace {
 
 template <typename V, typename C>
 void visit_config(V& v, C& c) {
-  v.choice("preset", c.preset, {kPresetAuto, kPresetPaper, kPresetCue});
-  v.section("fusion", [&](auto& s) { visit_fields(s, c.temporal.fusion); });
-  v.section("state_machine", [&](auto& s) { visit_fields(s, c.temporal.state_machine); });
-  v.named_lists("cue_groups", c.temporal.cue_groups.groups);
-  v.section("cue_scoring", [&](auto& s) { visit_fields(s, c.temporal.cue_scoring); });
-  v.section("detector", [&](auto& s) {
-    visit_fields(s, c.detector);
-    s.section("cue", [&](auto& q) { visit_fields(q, c.cue_detector); });
-  });
-  v.section("speed", [&](auto& s) { visit_fields(s, c.speed); });
-  v.section("verifier", [&](auto& s) { visit_fields(s, c.verifier); });
-  v.section("scene_context", [&](auto& s) { visit_fields(s, c.scene_context); });
+  v.choice("preset", c.preset, {kPresetAuto, kPresetPaper, kPresetCue},
+           "Temporal preset: cue (for the cue detector), paper (for a trained YOLO); auto = cue when the cue "
+           "detector runs, else paper");
+  v.section(
+      "fusion", [&](auto& s) { visit_fields(s, c.temporal.fusion); },
+      "Fusion of c_yolo with the verifier's score, and the EMA");
+  v.section(
+      "state_machine", [&](auto& s) { visit_fields(s, c.temporal.state_machine); },
+      "The hysteresis state machine on c_ema");
+  v.named_lists(
+      "cue_groups", c.temporal.cue_groups.groups,
+      "Cue groups and their class names (a trailing * matches a prefix); listed groups replace or add, an "
+      "empty list removes one");
+  v.section(
+      "cue_scoring", [&](auto& s) { visit_fields(s, c.temporal.cue_scoring); },
+      "How the groups' best scores combine into c_yolo");
+  v.section(
+      "detector",
+      [&](auto& s) {
+        visit_fields(s, c.detector);
+        s.section(
+            "cue", [&](auto& q) { visit_fields(q, c.cue_detector); },
+            "The training-free cue detector: MUTCD colours, shape and ground-plane tests, persistence");
+      },
+      "The object detector");
+  v.section(
+      "speed", [&](auto& s) { visit_fields(s, c.speed); },
+      "Temporary speed limits read from signs and message boards (OCR)");
+  v.section(
+      "verifier", [&](auto& s) { visit_fields(s, c.verifier); }, "Scene verification (the paper's c_clip)");
+  v.section(
+      "scene_context", [&](auto& s) { visit_fields(s, c.scene_context); },
+      "Scene context (highway, urban, suburban) and the parameters used in each");
 }
 
 // Collects the numeric fields of a config struct by key, so preset values can be copied field by field
 // with the same key names the YAML uses. Named maps are copied whole by the caller.
 struct NumberFields {
   std::vector<std::pair<std::string, double*>> fields;
-  void number(const char* key, double& value, double, double) { fields.emplace_back(key, &value); }
-  void named_numbers(const char*, NamedNumbers&, double, double) {}
+  void number(const char* key, double& value, double, double, const char* = "") {
+    fields.emplace_back(key, &value);
+  }
+  void named_numbers(const char*, NamedNumbers&, double, double, const char* = "") {}
 };
 
 template <typename T>
@@ -176,6 +199,97 @@ std::string config_to_yaml(const Config& config) {
   visit_config(writer, shown);
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
+}
+
+namespace {
+
+std::string cell(std::string s) {
+  std::string out;
+  for (const char ch : s) {
+    if (ch == '|') out += '\\';
+    out += ch;
+  }
+  return out;
+}
+
+std::string reference_table(const std::vector<ConfigReference::Row>& rows,
+                            const std::vector<ConfigReference::Row>& paper, const std::string& section) {
+  std::ostringstream md;
+  bool header = false;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const ConfigReference::Row& r = rows[i];
+    if (r.section != section) continue;
+    if (!header) {
+      md << "| key | type | default | range | description |\n|---|---|---|---|---|\n";
+      header = true;
+    }
+    std::string def =
+        r.default_value.empty() ? (r.type == "number" ? "(unset)" : "(empty)") : r.default_value;
+    // Only the temporal sections come from the preset (`preset` itself is the choice, not a value of it).
+    const bool from_preset =
+        r.section == "fusion" || r.section == "state_machine" || r.section == "cue_scoring";
+    if (from_preset && i < paper.size() && paper[i].key == r.key && paper[i].default_value != r.default_value)
+      def +=
+          " (paper: " + (paper[i].default_value.empty() ? std::string("(empty)") : paper[i].default_value) +
+          ")";
+    md << "| `" << r.key << "` | " << r.type << " | " << cell(def) << " | " << cell(r.range) << " | "
+       << cell(r.doc) << " |\n";
+  }
+  if (header) md << "\n";
+  return md.str();
+}
+
+}  // namespace
+
+ConfigReference describe_config(const Config& config) {
+  ConfigReference reference;
+  Config c = config;
+  visit_config(reference, c);
+  return reference;
+}
+
+std::string config_reference_markdown() {
+  const ConfigReference defaults = describe_config(Config{});
+  Config paper_config;
+  paper_config.preset = kPresetPaper;
+  apply_preset(paper_config);
+  const ConfigReference paper = describe_config(paper_config);
+
+  std::ostringstream md;
+  md << "# Configuration reference\n\n"
+        "<!-- Generated by `workzone config --reference-markdown` from the descriptions in the config "
+        "structs'\n"
+        "     visit_fields (src/workzone/*/*config*.hpp, cue_detector.hpp, context_verifier.hpp, "
+        "config.cpp).\n"
+        "     Edit those, then regenerate; a test fails when this file is out of date. -->\n\n"
+        "A YAML file given with `workzone run --config FILE` sets any subset of these keys; the rest keep "
+        "their\n"
+        "defaults. Unknown keys, wrong types and out-of-range values are load errors naming the file, the "
+        "line\n"
+        "and the key. `workzone config FILE` validates a file and prints the effective values, `workzone "
+        "config`\n"
+        "the defaults, and every run saves its effective configuration as `config.yaml` beside its "
+        "outputs.\n\n"
+        "**Presets.** The defaults of `fusion.*`, `state_machine.*` and `cue_scoring.*` come from `preset`. "
+        "The\n"
+        "defaults below are the `cue` preset's, which `preset: auto` selects when the cue detector runs "
+        "(the\n"
+        "default detector); where the `paper` preset (the paper's values, for a trained YOLO, and what "
+        "`auto`\n"
+        "selects for an ONNX detector or a replayed trace) differs, its value follows as \"paper: X\". A key "
+        "set in\n"
+        "the file always wins over the preset. Durations are in seconds of frame time, so a configuration "
+        "means\n"
+        "the same at any frame rate or stride.\n\n";
+  md << "## Top level\n\n" << reference_table(defaults.rows(), paper.rows(), "");
+  for (const ConfigReference::Section& s : defaults.sections()) {
+    md << "## `" << s.name << "`\n\n";
+    if (!s.doc.empty()) md << s.doc << ".\n\n";
+    md << reference_table(defaults.rows(), paper.rows(), s.name);
+  }
+  std::string text = md.str();
+  while (text.size() >= 2 && text.substr(text.size() - 2) == "\n\n") text.pop_back();
+  return text;
 }
 
 }  // namespace workzone

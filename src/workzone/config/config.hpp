@@ -61,5 +61,10 @@ Result<Config> load_config(const std::string& path);
 Result<Config> parse_config(const std::string& yaml_text, const std::string& source_name);
 /// The configuration as YAML (for `workzone config` and for saving next to run outputs).
 std::string config_to_yaml(const Config& config);
+/// Every key of `config` with its type, value, range and one-line description.
+ConfigReference describe_config(const Config& config);
+/// docs/config.md: every key with its default (and the paper preset's where it differs), range and
+/// description, as Markdown (`workzone config --reference-markdown`).
+std::string config_reference_markdown();
 
 }  // namespace workzone

@@ -37,7 +37,7 @@ void ConfigReader::error(const YAML::Node& at, const char* key, const std::strin
   errors_->push_back(msg.str());
 }
 
-void ConfigReader::number(const char* key, double& value, double lo, double hi) {
+void ConfigReader::number(const char* key, double& value, double lo, double hi, const char*) {
   YAML::Node n = lookup(key);
   if (!n) return;
   double v = 0;
@@ -54,7 +54,7 @@ void ConfigReader::number(const char* key, double& value, double lo, double hi) 
   value = v;
 }
 
-void ConfigReader::integer(const char* key, int& value, int lo, int hi) {
+void ConfigReader::integer(const char* key, int& value, int lo, int hi, const char*) {
   YAML::Node n = lookup(key);
   if (!n) return;
   int v = 0;
@@ -71,7 +71,7 @@ void ConfigReader::integer(const char* key, int& value, int lo, int hi) {
   value = v;
 }
 
-void ConfigReader::flag(const char* key, bool& value) {
+void ConfigReader::flag(const char* key, bool& value, const char*) {
   YAML::Node n = lookup(key);
   if (!n) return;
   bool v = false;
@@ -82,7 +82,7 @@ void ConfigReader::flag(const char* key, bool& value) {
   value = v;
 }
 
-void ConfigReader::text(const char* key, std::string& value) {
+void ConfigReader::text(const char* key, std::string& value, const char*) {
   YAML::Node n = lookup(key);
   if (!n) return;
   if (!n.IsScalar()) {
@@ -92,7 +92,8 @@ void ConfigReader::text(const char* key, std::string& value) {
   value = n.Scalar();
 }
 
-void ConfigReader::choice(const char* key, std::string& value, std::initializer_list<const char*> allowed) {
+void ConfigReader::choice(const char* key, std::string& value, std::initializer_list<const char*> allowed,
+                          const char*) {
   std::string v = value;
   text(key, v);
   if (v == value) return;
@@ -105,7 +106,7 @@ void ConfigReader::choice(const char* key, std::string& value, std::initializer_
   value = v;
 }
 
-void ConfigReader::text_list(const char* key, std::vector<std::string>& value) {
+void ConfigReader::text_list(const char* key, std::vector<std::string>& value, const char*) {
   YAML::Node n = lookup(key);
   if (!n) return;
   if (!n.IsSequence()) {
@@ -123,7 +124,7 @@ void ConfigReader::text_list(const char* key, std::vector<std::string>& value) {
   value = std::move(v);
 }
 
-void ConfigReader::named_lists(const char* key, NamedLists& value) {
+void ConfigReader::named_lists(const char* key, NamedLists& value, const char*) {
   YAML::Node n = lookup(key);
   if (!n) return;
   if (!n.IsMap()) {
@@ -156,7 +157,7 @@ void ConfigReader::named_lists(const char* key, NamedLists& value) {
   }
 }
 
-void ConfigReader::named_numbers(const char* key, NamedNumbers& value, double lo, double hi) {
+void ConfigReader::named_numbers(const char* key, NamedNumbers& value, double lo, double hi, const char*) {
   YAML::Node n = lookup(key);
   if (!n) return;
   if (!n.IsMap()) {
@@ -207,20 +208,79 @@ Status ConfigReader::status() const {
   return fail(all);
 }
 
-void ConfigWriter::text_list(const char* key, const std::vector<std::string>& value) {
+void ConfigWriter::text_list(const char* key, const std::vector<std::string>& value, const char*) {
   out_ << YAML::Key << key << YAML::Value << YAML::Flow << value;
 }
 
-void ConfigWriter::named_lists(const char* key, const NamedLists& value) {
+void ConfigWriter::named_lists(const char* key, const NamedLists& value, const char*) {
   out_ << YAML::Key << key << YAML::Value << YAML::BeginMap;
   for (const auto& [name, items] : value) out_ << YAML::Key << name << YAML::Value << YAML::Flow << items;
   out_ << YAML::EndMap;
 }
 
-void ConfigWriter::named_numbers(const char* key, const NamedNumbers& value, double, double) {
+void ConfigWriter::named_numbers(const char* key, const NamedNumbers& value, double, double, const char*) {
   out_ << YAML::Key << key << YAML::Value << YAML::BeginMap;
   for (const auto& [name, number] : value) out_ << YAML::Key << name << YAML::Value << number;
   out_ << YAML::EndMap;
+}
+
+std::string ConfigReference::format_number(double v) {
+  std::ostringstream out;
+  out.precision(12);
+  out << v;
+  return out.str();
+}
+
+void ConfigReference::add(const char* key, std::string type, std::string default_value, std::string range,
+                          const char* doc) {
+  rows_.push_back({dotted(key), prefix_, std::move(type), std::move(default_value), std::move(range), doc});
+}
+
+void ConfigReference::number(const char* key, const double& value, double lo, double hi, const char* doc) {
+  add(key, "number", std::isnan(value) ? "" : format_number(value),
+      format_number(lo) + " to " + format_number(hi), doc);
+}
+
+void ConfigReference::integer(const char* key, const int& value, int lo, int hi, const char* doc) {
+  add(key, "integer", std::to_string(value), std::to_string(lo) + " to " + std::to_string(hi), doc);
+}
+
+void ConfigReference::flag(const char* key, const bool& value, const char* doc) {
+  add(key, "boolean", value ? "true" : "false", "true, false", doc);
+}
+
+void ConfigReference::text(const char* key, const std::string& value, const char* doc) {
+  add(key, "text", value, "", doc);
+}
+
+void ConfigReference::choice(const char* key, const std::string& value,
+                             std::initializer_list<const char*> allowed, const char* doc) {
+  std::string range;
+  for (const char* a : allowed) range += (range.empty() ? "" : ", ") + std::string(a);
+  add(key, "choice", value, range, doc);
+}
+
+void ConfigReference::text_list(const char* key, const std::vector<std::string>& value, const char* doc) {
+  std::string shown;
+  for (const auto& item : value) shown += (shown.empty() ? "" : ", ") + item;
+  add(key, "list of text", shown, "", doc);
+}
+
+void ConfigReference::named_lists(const char* key, const NamedLists& value, const char* doc) {
+  std::string shown;
+  for (const auto& [name, items] : value) {
+    shown += (shown.empty() ? "" : "; ") + name + ": ";
+    for (std::size_t i = 0; i < items.size(); ++i) shown += (i ? ", " : "") + items[i];
+  }
+  add(key, "mapping of name to list of text", shown, "", doc);
+}
+
+void ConfigReference::named_numbers(const char* key, const NamedNumbers& value, double lo, double hi,
+                                    const char* doc) {
+  std::string shown;
+  for (const auto& [name, number] : value)
+    shown += (shown.empty() ? "" : ", ") + name + ": " + format_number(number);
+  add(key, "mapping of name to number", shown, "each " + format_number(lo) + " to " + format_number(hi), doc);
 }
 
 }  // namespace workzone

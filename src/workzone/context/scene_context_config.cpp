@@ -6,7 +6,7 @@ namespace {
 // Sets the fields named in `values` (by their YAML key) on a FusionConfig / StateMachineConfig.
 struct FieldSetter {
   const std::map<std::string, double>& values;
-  void number(const char* key, double& value, double, double) {
+  void number(const char* key, double& value, double, double, const char* = "") {
     if (auto it = values.find(key); it != values.end()) value = it->second;
   }
 };

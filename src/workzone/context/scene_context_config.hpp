@@ -60,12 +60,12 @@ struct OverrideFields {
   V& v;
   M& values;
   template <typename D>
-  void number(const char* key, D&, double lo, double hi) {
+  void number(const char* key, D&, double lo, double hi, const char* doc = "") {
     if constexpr (std::is_same_v<V, ConfigWriter>) {
-      if (auto it = values.find(key); it != values.end()) v.number(key, it->second, lo, hi);
+      if (auto it = values.find(key); it != values.end()) v.number(key, it->second, lo, hi, doc);
     } else {
-      double x = std::numeric_limits<double>::quiet_NaN();
-      v.number(key, x, lo, hi);
+      double x = std::numeric_limits<double>::quiet_NaN();  // unset: the reference shows no default
+      v.number(key, x, lo, hi, doc);
       if (!std::isnan(x)) values[key] = x;
     }
   }
@@ -83,13 +83,40 @@ void visit_overrides(V& v, M& values) {
 template <typename V, typename C>
 void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, SceneContextConfig> {
   constexpr bool kWriting = std::is_same_v<V, ConfigWriter>;
-  v.flag("enabled", c.enabled);
-  v.text("model", c.model);
-  v.text("names", c.names);
-  v.integer("every_n_frames", c.every_n_frames, 1, 100000);
-  v.integer("vote_window", c.vote_window, 1, 1000);
-  v.choice("resize", c.resize, {"center_crop", "squash"});
-  v.integer("threads", c.threads, 1, 64);
+  v.flag("enabled", c.enabled, "Run the scene classifier (no classifier weights ship with workzone)");
+  v.text("model", c.model,
+         "Classifier ONNX: [1, 3, 224, 224] float32 (ImageNet mean/std) in, [1, N] logits out");
+  v.text("names", c.names,
+         "Label order of the N logits: one per line or a YAML list; labels are highway, urban, suburban");
+  v.integer("every_n_frames", c.every_n_frames, 1, 100000, "Classify every n-th processed frame");
+  v.integer("vote_window", c.vote_window, 1, 1000,
+            "Majority vote over the last n classifications; a tie keeps the current label");
+  v.choice("resize", c.resize, {"center_crop", "squash"},
+           "center_crop (short side to 224, centre crop) or squash (the whole frame to 224 x 224)");
+  v.integer("threads", c.threads, 1, 64, "ONNX Runtime intra-op threads");
+  if constexpr (kDocumentingVisitor<V>) {
+    // One description for the three contexts' keys.
+    v.section(
+        "presets",
+        [&](auto& ps) {
+          ps.section(
+              "<context>",
+              [&](auto& s) {
+                ParameterOverrides p;
+                s.section(
+                    "fusion", [&](auto& f) { detail::visit_overrides<FusionConfig>(f, p.fusion); },
+                    "Any fusion.* key, used while the context holds");
+                s.section(
+                    "state_machine",
+                    [&](auto& f) { detail::visit_overrides<StateMachineConfig>(f, p.state_machine); },
+                    "Any state_machine.* key, used while the context holds");
+              },
+              "highway, urban or suburban");
+        },
+        "Per scene context, the fusion.* / state_machine.* values used while it holds; unset keys keep the "
+        "configured value");
+    return;
+  }
   bool any = false;
   for (const auto& [label, p] : c.presets) any = any || !p.empty();
   if (kWriting && !any) return;

@@ -94,33 +94,42 @@ struct CueDetectorConfig {
 
 template <typename V, typename C>
 void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, CueDetectorConfig> {
-  v.integer("process_width", c.process_width, 64, 4096);
-  v.number("horizon_frac", c.horizon_frac, 0.1, 0.9);
-  v.integer("orange_red_h_lo", c.orange_red_h_lo, 0, 180);
-  v.integer("orange_h_hi", c.orange_h_hi, 0, 179);
-  v.integer("orange_s_min", c.orange_s_min, 0, 255);
-  v.integer("orange_v_min", c.orange_v_min, 0, 255);
-  v.integer("white_s_max", c.white_s_max, 0, 255);
-  v.integer("white_v_min", c.white_v_min, 0, 255);
-  v.integer("lime_h_lo", c.lime_h_lo, 0, 179);
-  v.integer("lime_h_hi", c.lime_h_hi, 0, 179);
-  v.integer("lime_s_min", c.lime_s_min, 0, 255);
-  v.integer("lime_v_min", c.lime_v_min, 0, 255);
-  v.integer("yellow_h_lo", c.yellow_h_lo, 0, 179);
-  v.integer("yellow_h_hi", c.yellow_h_hi, 0, 179);
-  v.integer("yellow_s_min", c.yellow_s_min, 0, 255);
-  v.integer("yellow_v_min", c.yellow_v_min, 0, 255);
-  v.integer("amber_v_min", c.amber_v_min, 0, 255);
-  v.integer("panel_v_max", c.panel_v_max, 0, 255);
-  v.integer("persist_frames", c.persist_frames, 1, 100);
-  v.integer("max_missed", c.max_missed, 0, 100);
-  v.number("min_score", c.min_score, 0.0, 1.0);
-  v.flag("emit_regulatory_signs", c.emit_regulatory_signs);
-  v.number("night_v_threshold", c.night_v_threshold, 0.0, 255.0);
-  v.number("clahe_clip_limit", c.clahe_clip_limit, 0.1, 100.0);
-  v.integer("clahe_tile", c.clahe_tile, 1, 64);
-  v.integer("night_s_min", c.night_s_min, 0, 255);
-  v.integer("night_v_min", c.night_v_min, 0, 255);
+  v.integer("process_width", c.process_width, 64, 4096,
+            "Frames are analysed at this width (aspect kept); raise it for far-away devices");
+  v.number("horizon_frac", c.horizon_frac, 0.1, 0.9, "Assumed horizon row as a fraction of the image height");
+  v.integer("orange_red_h_lo", c.orange_red_h_lo, 0, 180,
+            "Fluorescent orange: lowest hue of its red end (OpenCV HSV, H 0-179; the range wraps through 0)");
+  v.integer("orange_h_hi", c.orange_h_hi, 0, 179, "Fluorescent orange: highest hue");
+  v.integer("orange_s_min", c.orange_s_min, 0, 255, "Fluorescent orange: minimum saturation");
+  v.integer("orange_v_min", c.orange_v_min, 0, 255, "Fluorescent orange: minimum value (brightness)");
+  v.integer("white_s_max", c.white_s_max, 0, 255, "Retro-reflective white bands: maximum saturation");
+  v.integer("white_v_min", c.white_v_min, 0, 255, "Retro-reflective white bands: minimum value");
+  v.integer("lime_h_lo", c.lime_h_lo, 0, 179, "High-visibility yellow-green garments: lowest hue");
+  v.integer("lime_h_hi", c.lime_h_hi, 0, 179, "High-visibility yellow-green garments: highest hue");
+  v.integer("lime_s_min", c.lime_s_min, 0, 255, "High-visibility yellow-green garments: minimum saturation");
+  v.integer("lime_v_min", c.lime_v_min, 0, 255, "High-visibility yellow-green garments: minimum value");
+  v.integer("yellow_h_lo", c.yellow_h_lo, 0, 179, "Construction-equipment yellow: lowest hue");
+  v.integer("yellow_h_hi", c.yellow_h_hi, 0, 179, "Construction-equipment yellow: highest hue");
+  v.integer("yellow_s_min", c.yellow_s_min, 0, 255, "Construction-equipment yellow: minimum saturation");
+  v.integer("yellow_v_min", c.yellow_v_min, 0, 255, "Construction-equipment yellow: minimum value");
+  v.integer("amber_v_min", c.amber_v_min, 0, 255,
+            "Amber LED pixels of arrow boards and message boards: minimum value");
+  v.integer("panel_v_max", c.panel_v_max, 0, 255, "The dark panel around LED pixels: maximum value");
+  v.integer("persist_frames", c.persist_frames, 1, 100,
+            "Frames a candidate must be seen to reach its full score (one frame alone scores half)");
+  v.integer("max_missed", c.max_missed, 0, 100, "Missed frames forgiven within a candidate's persistence");
+  v.number("min_score", c.min_score, 0.0, 1.0, "Detections below this score are not emitted");
+  v.flag("emit_regulatory_signs", c.emit_regulatory_signs,
+         "Emit white rectangular \"Regulatory Sign\" proposals for the speed reader (they count toward no "
+         "cue group)");
+  v.number("night_v_threshold", c.night_v_threshold, 0.0, 255.0,
+           "Frames whose mean value (0-255) is below this are night frames: CLAHE and the night minima");
+  v.number("clahe_clip_limit", c.clahe_clip_limit, 0.1, 100.0,
+           "Night frames: CLAHE clip limit on the value channel");
+  v.integer("clahe_tile", c.clahe_tile, 1, 64, "Night frames: CLAHE tile grid size");
+  v.integer("night_s_min", c.night_s_min, 0, 255,
+            "Night frames: minimum saturation of orange and lime (replaces the day minima)");
+  v.integer("night_v_min", c.night_v_min, 0, 255, "Night frames: minimum value of orange and lime");
 }
 
 /// Temporal preset for this detector (`preset: cue`, and what `preset: auto` selects when the cue detector

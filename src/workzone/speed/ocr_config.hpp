@@ -44,19 +44,29 @@ struct OcrConfig {
 
 template <typename V, typename C>
 void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, OcrConfig> {
-  v.text("model_dir", c.model_dir);
-  v.text("det_model", c.det_model);
-  v.text("rec_model", c.rec_model);
-  v.text("keys", c.keys);
-  v.integer("det_max_side", c.det_max_side, 32, 4096);
-  v.number("det_threshold", c.det_threshold, 0.0, 1.0);
-  v.number("det_box_threshold", c.det_box_threshold, 0.0, 1.0);
-  v.number("det_unclip_ratio", c.det_unclip_ratio, 0.0, 10.0);
-  v.integer("rec_min_width", c.rec_min_width, 16, 4096);
-  v.integer("rec_max_width", c.rec_max_width, 16, 8192);
-  v.integer("crop_min_height", c.crop_min_height, 0, 2048);
-  v.integer("threads", c.threads, 1, 64);
-  v.choice("charset", c.charset, {"ascii", "all"});
+  v.text("model_dir", c.model_dir,
+         "Folder with the PP-OCR files; empty = the models scripts/setup.sh installs (.deps/models/ppocr)");
+  v.text("det_model", c.det_model, "Text-detection model file in model_dir");
+  v.text("rec_model", c.rec_model, "Text-recognition model file in model_dir");
+  v.text("keys", c.keys, "Recognition alphabet file in model_dir");
+  v.integer(
+      "det_max_side", c.det_max_side, 32, 4096,
+      "Text-detection input long side in pixels (a multiple of 32); lower is faster but misses small text");
+  v.number("det_threshold", c.det_threshold, 0.0, 1.0,
+           "Text detection: binarisation threshold on the probability map");
+  v.number("det_box_threshold", c.det_box_threshold, 0.0, 1.0,
+           "Text detection: boxes with a lower mean probability are dropped");
+  v.number("det_unclip_ratio", c.det_unclip_ratio, 0.0, 10.0,
+           "Text detection: how far a box is grown around its detected text kernel");
+  v.integer("rec_min_width", c.rec_min_width, 16, 4096,
+            "Recognition input width at least this many pixels (at the model's height)");
+  v.integer("rec_max_width", c.rec_max_width, 16, 8192,
+            "Recognition input width at most this; longer lines are squeezed");
+  v.integer("crop_min_height", c.crop_min_height, 0, 2048,
+            "Crops shorter than this are upscaled before text detection");
+  v.integer("threads", c.threads, 1, 64, "ONNX Runtime intra-op threads per OCR session");
+  v.choice("charset", c.charset, {"ascii", "all"},
+           "Decode over the whole PP-OCR vocabulary (all) or over printable ASCII only (ascii)");
 }
 
 }  // namespace workzone

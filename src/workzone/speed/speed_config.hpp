@@ -77,25 +77,45 @@ struct SpeedConfirmConfig {
 
 template <typename V, typename C>
 void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, SpeedConfirmConfig> {
-  v.integer("min_track_frames", c.min_track_frames, 1, 1000);
-  v.number("min_agreement", c.min_agreement, 0.5, 1.0);
-  v.integer("coast_frames", c.coast_frames, 0, 100);
-  v.integer("min_readings", c.min_readings, 1, 100);
-  v.integer("min_confident_readings", c.min_confident_readings, 0, 100);
-  v.number("confident_reading", c.confident_reading, 0.0, 1.0);
-  v.integer("min_sure_readings", c.min_sure_readings, 0, 100);
-  v.number("board_min_weight", c.board_min_weight, 0.0, 100.0);
-  v.number("board_min_dominance", c.board_min_dominance, 0.5, 1.0);
-  v.number("board_phrase_weight", c.board_phrase_weight, 0.0, 10.0);
-  v.number("board_phrase_max", c.board_phrase_max, 0.0, 10.0);
-  v.number("board_min_value_weight", c.board_min_value_weight, 0.0, 100.0);
-  v.number("iou_gate", c.iou_gate, 0.0, 1.0);
-  v.number("centre_gate", c.centre_gate, 0.0, 10.0);
-  v.number("same_value_bonus", c.same_value_bonus, 0.0, 2.0);
-  v.integer("max_silent_reads", c.max_silent_reads, 0, 100);
-  v.integer("max_missed_frames", c.max_missed_frames, 1, 10000);
-  v.integer("link_gap_frames", c.link_gap_frames, 0, 10000);
-  v.number("link_gate", c.link_gate, 0.0, 10.0);
+  v.integer("min_track_frames", c.min_track_frames, 1, 1000,
+            "A static or digital sign's limit needs its track this many frames");
+  v.number("min_agreement", c.min_agreement, 0.5, 1.0,
+           "and one value in at least this share of its readings");
+  v.integer("coast_frames", c.coast_frames, 0, 100,
+            "Frames without a box between two boxes of a track that still count toward min_track_frames");
+  v.integer("min_readings", c.min_readings, 1, 100, "Agreeing readings a limit needs");
+  v.integer(
+      "min_confident_readings", c.min_confident_readings, 0, 100,
+      "Agreeing readings that suffice when one was read at least confident_reading; 0 = min_readings always");
+  v.number("confident_reading", c.confident_reading, 0.0, 1.0,
+           "Value confidence (of its weakest character) that makes a reading confident");
+  v.integer("min_sure_readings", c.min_sure_readings, 0, 100,
+            "The agreement rule also holds among confident readings alone once this many read the leading "
+            "value; 0 = off");
+  v.number("board_min_weight", c.board_min_weight, 0.0, 100.0,
+           "Message boards: confidence-weighted vote a value needs");
+  v.number("board_min_dominance", c.board_min_dominance, 0.5, 1.0,
+           "Message boards: the winning value's share of the vote");
+  v.number("board_phrase_weight", c.board_phrase_weight, 0.0, 10.0,
+           "Message boards: vote weight a SPEED LIMIT phase reading adds per unit of confidence");
+  v.number("board_phrase_max", c.board_phrase_max, 0.0, 10.0,
+           "Message boards: at most this much weight from SPEED LIMIT phase readings");
+  v.number("board_min_value_weight", c.board_min_value_weight, 0.0, 100.0,
+           "Message boards: the winning value's own readings weigh at least this (one clean reading)");
+  v.number("iou_gate", c.iou_gate, 0.0, 1.0, "Tracking: a box continues a track at this IoU or more");
+  v.number("centre_gate", c.centre_gate, 0.0, 10.0,
+           "Tracking: or when its centre lies within this many track sizes");
+  v.number("same_value_bonus", c.same_value_bonus, 0.0, 2.0,
+           "Tracking: cost bonus for a box whose reading has the track's most-read value");
+  v.integer("max_silent_reads", c.max_silent_reads, 0, 100,
+            "A track whose last n readings saw no speed sign confirms nothing until it reads one; 0 = off");
+  v.integer("max_missed_frames", c.max_missed_frames, 1, 10000,
+            "Tracking: a track unseen this many frames is dropped");
+  v.integer("link_gap_frames", c.link_gap_frames, 0, 10000,
+            "A track started within this many frames of another's last box, where that sign should be, pools "
+            "readings with it; 0 = off");
+  v.number("link_gate", c.link_gate, 0.0, 10.0,
+           "Pooling: the new track's box within this many track sizes of the other sign's predicted place");
 }
 
 }  // namespace workzone

@@ -102,27 +102,48 @@ struct SpeedConfig {
 
 template <typename V, typename C>
 void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, SpeedConfig> {
-  v.flag("enabled", c.enabled);
-  v.number("ocr_hz", c.ocr_hz, 0.1, 60.0);
-  v.number("full_frame_hz", c.full_frame_hz, 0.0, 10.0);
-  v.integer("sync_every", c.sync_every, 1, 1000);
-  v.integer("full_frame_every", c.full_frame_every, 0, 100000);
-  v.integer("window_every", c.window_every, 0, 1000);
-  v.number("window_width", c.window_width, 0.05, 1.0);
-  v.number("window_top", c.window_top, 0.0, 0.95);
-  v.number("window_height", c.window_height, 0.05, 1.0);
-  v.number("emulated_crop_ms", c.emulated_crop_ms, 0.1, 10000.0);
-  v.number("emulated_full_frame_ms", c.emulated_full_frame_ms, 0.1, 10000.0);
-  v.number("min_candidate_px", c.min_candidate_px, 0.0, 1000.0);
-  v.integer("max_candidates", c.max_candidates, 1, 64);
-  v.integer("live_skip_after_empty_reads", c.live_skip_after_empty_reads, 0, 100);
-  v.number("live_reread_growth", c.live_reread_growth, 1.0, 10.0);
-  v.integer("led_frames", c.led_frames, 1, 16);
-  v.flag("led_panels", c.led_panels);
-  v.flag("white_signs", c.white_signs);
-  v.integer("predict_missed_frames", c.predict_missed_frames, 0, 30);
-  v.section("ocr", [&](auto& s) { visit_fields(s, c.ocr); });
-  v.section("confirm", [&](auto& s) { visit_fields(s, c.confirm); });
+  v.flag("enabled", c.enabled,
+         "Read speed-limit signs; off loads no OCR model and leaves the speed columns empty");
+  v.number("ocr_hz", c.ocr_hz, 0.1, 60.0, "Live sources: candidate-reading passes per second, at most");
+  v.number("full_frame_hz", c.full_frame_hz, 0.0, 10.0,
+           "Live sources: full-frame text-detection passes per second (finds signs no detector proposed)");
+  v.integer("sync_every", c.sync_every, 1, 1000,
+            "Files and replays: candidates are read on every n-th processed frame");
+  v.integer("full_frame_every", c.full_frame_every, 0, 100000,
+            "Files and replays: the whole frame is read every n-th processed frame; 0 = never");
+  v.integer(
+      "window_every", c.window_every, 0, 1000,
+      "Every n-th full-frame pass reads only the frame's middle, upscaled, where small signs are; 0 = never");
+  v.number("window_width", c.window_width, 0.05, 1.0,
+           "That window's width as a fraction of the frame width (centred)");
+  v.number("window_top", c.window_top, 0.0, 0.95, "That window's top as a fraction of the frame height");
+  v.number("window_height", c.window_height, 0.05, 1.0,
+           "That window's height as a fraction of the frame height");
+  v.number("emulated_crop_ms", c.emulated_crop_ms, 0.1, 10000.0,
+           "--speed-mode emulate: milliseconds charged per crop read, as a live worker takes");
+  v.number("emulated_full_frame_ms", c.emulated_full_frame_ms, 0.1, 10000.0,
+           "--speed-mode emulate: milliseconds charged per full-frame pass");
+  v.number("min_candidate_px", c.min_candidate_px, 0.0, 1000.0,
+           "Candidate boxes shorter than this (native pixels) are not read");
+  v.integer("max_candidates", c.max_candidates, 1, 64, "Candidates read per pass at most, largest first");
+  v.integer(
+      "live_skip_after_empty_reads", c.live_skip_after_empty_reads, 0, 100,
+      "Live: a box whose last n readings found no text is not read again until its size changes; 0 = off");
+  v.number("live_reread_growth", c.live_reread_growth, 1.0, 10.0,
+           "Live: the size ratio at which such a box is read again");
+  v.integer("led_frames", c.led_frames, 1, 16,
+            "LED boards and digital signs: consecutive crops aligned and max-pooled before OCR; 1 = none");
+  v.flag("led_panels", c.led_panels,
+         "Propose dark LED panels with lit dots as message boards when no detector did");
+  v.flag("white_signs", c.white_signs,
+         "Propose white rectangles with text that no detector proposed, as signs of unknown type");
+  v.integer("predict_missed_frames", c.predict_missed_frames, 0, 30,
+            "A tracked sign no proposal covers is read where its motion puts it, up to n frames; 0 = off");
+  v.section(
+      "ocr", [&](auto& s) { visit_fields(s, c.ocr); }, "The PP-OCRv4 models and how they run");
+  v.section(
+      "confirm", [&](auto& s) { visit_fields(s, c.confirm); },
+      "When readings of a sign become the reported limit");
 }
 
 }  // namespace workzone

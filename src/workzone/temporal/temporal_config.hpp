@@ -59,24 +59,36 @@ struct CueScoringConfig {
 
 template <typename V, typename C>
 void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, CueScoringConfig> {
-  v.named_numbers("group_weights", c.group_weights, 0.0, 100.0);
-  v.number("crowd_gain", c.crowd_gain, 0.0, 1.0);
+  v.named_numbers("group_weights", c.group_weights, 0.0, 100.0,
+                  "Weight of each cue group in c_yolo (a group not listed weighs 1); weights are relative");
+  v.number("crowd_gain", c.crowd_gain, 0.0, 1.0,
+           "What a group's other detections add to its best score: term = min(1, best + gain x their sum); 0 "
+           "= best only (the paper)");
 }
 
 template <typename V, typename C>
 void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, FusionConfig> {
-  v.number("clip_gate", c.clip_gate, 0.0, 1.0);
-  v.number("yolo_weight", c.yolo_weight, 0.0, 1.0);
-  v.number("ema_beta", c.ema_beta, 1e-6, 1.0);
+  v.number("clip_gate", c.clip_gate, 0.0, 1.0,
+           "The verifier runs, and its score is fused, only when c_yolo exceeds this");
+  v.number("yolo_weight", c.yolo_weight, 0.0, 1.0,
+           "Weight of c_yolo in the fused score above the gate; the verifier's score gets the rest");
+  v.number(
+      "ema_beta", c.ema_beta, 1e-6, 1.0,
+      "EMA weight of the newest fused score per processed frame: higher reacts faster and flickers more");
 }
 
 template <typename V, typename C>
 void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, StateMachineConfig> {
-  v.number("approach_threshold", c.approach_threshold, 0.0, 1.0);
-  v.number("entry_threshold", c.entry_threshold, 0.0, 1.0);
-  v.number("exit_threshold", c.exit_threshold, 0.0, 1.0);
-  v.number("outside_confirm_s", c.outside_confirm_s, 0.0, 3600.0);
-  v.number("approach_timeout_s", c.approach_timeout_s, 0.0, 86400.0);
+  v.number("approach_threshold", c.approach_threshold, 0.0, 1.0,
+           "OUTSIDE -> APPROACHING when c_ema reaches this");
+  v.number("entry_threshold", c.entry_threshold, 0.0, 1.0, "-> INSIDE when c_ema reaches this");
+  v.number("exit_threshold", c.exit_threshold, 0.0, 1.0,
+           "INSIDE -> EXITING when c_ema falls below this (the gap to entry_threshold is the hysteresis)");
+  v.number("outside_confirm_s", c.outside_confirm_s, 0.0, 3600.0,
+           "Seconds c_ema must stay below approach_threshold before the state returns to OUTSIDE");
+  v.number(
+      "approach_timeout_s", c.approach_timeout_s, 0.0, 86400.0,
+      "Seconds an APPROACHING that never reaches INSIDE lasts; re-entry then waits for the evidence to drop");
 }
 
 }  // namespace workzone

@@ -48,14 +48,21 @@ struct ContextVerifierConfig {
 
 template <typename V, typename C>
 void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, ContextVerifierConfig> {
-  v.integer("process_width", c.process_width, 32, 4096);
-  v.number("horizon_frac", c.horizon_frac, 0.05, 0.95);
-  v.number("lateral_frac", c.lateral_frac, 0.05, 0.5);
-  v.number("pixel_k", c.pixel_k, 0.0, 1000.0);
-  v.number("pixel_center", c.pixel_center, 0.0, 1.0);
-  v.number("alongside_k", c.alongside_k, 0.0, 1000.0);
-  v.number("alongside_center", c.alongside_center, 0.0, 1.0);
-  v.number("pixel_weight", c.pixel_weight, 0.0, 1.0);
+  v.integer("process_width", c.process_width, 32, 4096, "Frames are analysed at this width (aspect kept)");
+  v.number("horizon_frac", c.horizon_frac, 0.05, 0.95,
+           "Assumed horizon row as a fraction of the image height");
+  v.number("lateral_frac", c.lateral_frac, 0.05, 0.5,
+           "Share of the width on each side that forms a lateral ground wedge");
+  v.number("pixel_k", c.pixel_k, 0.0, 1000.0,
+           "Slope of the pixel term sigmoid(pixel_k x (wedge orange ratio - pixel_center))");
+  v.number("pixel_center", c.pixel_center, 0.0, 1.0,
+           "Wedge orange-pixel ratio at which the pixel term is 0.5");
+  v.number("alongside_k", c.alongside_k, 0.0, 1000.0,
+           "Slope of the alongside term sigmoid(alongside_k x (alongside - alongside_center))");
+  v.number("alongside_center", c.alongside_center, 0.0, 1.0,
+           "Alongside value (nearness x lateral offset of channelization) at which that term is 0.5");
+  v.number("pixel_weight", c.pixel_weight, 0.0, 1.0,
+           "Score = pixel_weight x pixel term + (1 - pixel_weight) x alongside term");
 }
 
 /// The two raw measurements behind the score (for tests and tuning).

@@ -51,19 +51,30 @@ struct VerifierConfig {
 
 template <typename V, typename C>
 void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, ClipVerifierConfig> {
-  v.text("image_encoder", c.image_encoder);
-  v.text("text_embeddings", c.text_embeddings);
-  v.choice("score", c.score, {kClipScoreCosine, kClipScoreSigmoidDiff});
-  v.number("k", c.k, 0.01, 1000.0);
-  v.integer("threads", c.threads, 1, 64);
+  v.text("image_encoder", c.image_encoder,
+         "CLIP image encoder ONNX: [1, 3, 224, 224] float32 in, [1, D] embedding out");
+  v.text("text_embeddings", c.text_embeddings,
+         "JSON with the positive and negative prompt embeddings (tools/export_clip.py writes it)");
+  v.choice("score", c.score, {kClipScoreCosine, kClipScoreSigmoidDiff},
+           "cosine = cos(image, positive prompts) (the paper); sigmoid_diff = sigmoid(k x (cos_pos - "
+           "cos_neg)) (the reference)");
+  v.number("k", c.k, 0.01, 1000.0, "Slope of sigmoid_diff");
+  v.integer("threads", c.threads, 1, 64, "ONNX Runtime intra-op threads for the encoder");
 }
 
 template <typename V, typename C>
 void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, VerifierConfig> {
-  v.choice("type", c.type, {kVerifierAuto, kVerifierNone, kVerifierClip, kVerifierContext});
-  v.integer("every_n_frames", c.every_n_frames, 1, 10000);
-  v.section("clip", [&](auto& s) { visit_fields(s, c.clip); });
-  v.section("context", [&](auto& s) { visit_fields(s, c.context); });
+  v.choice("type", c.type, {kVerifierAuto, kVerifierNone, kVerifierClip, kVerifierContext},
+           "auto = context when the cue detector runs on video, else none; none, clip (needs the files "
+           "below) or context");
+  v.integer("every_n_frames", c.every_n_frames, 1, 10000,
+            "Verify at most every n-th processed frame; frames in between reuse the last score");
+  v.section(
+      "clip", [&](auto& s) { visit_fields(s, c.clip); },
+      "CLIP scene verification (no CLIP weights ship with workzone)");
+  v.section(
+      "context", [&](auto& s) { visit_fields(s, c.context); },
+      "The model-free context verifier: orange in the lateral ground wedges, channelization alongside");
 }
 
 }  // namespace workzone
