@@ -175,9 +175,11 @@ TEST(OverlayLayout, BoxesOnlyForDetectionsThatCountAndOneLabelPerGroup) {
                               {"Drum", 0.7F, cv::Rect2f(500, 300, 20, 30)},
                               {"Worker", 0.5F, cv::Rect2f(600, 300, 20, 40)},
                               {"Regulatory Sign", 0.99F, cv::Rect2f(700, 200, 30, 40)},
-                              {"Nonsense", 0.99F, cv::Rect2f(800, 200, 30, 40)}};
+                              {"Nonsense", 0.99F, cv::Rect2f(800, 200, 30, 40)},
+                              {"Drum", 0.0F, cv::Rect2f(850, 300, 20, 30)}};
   const OverlayLayout l = layout_overlay(size, d, inside_row(), {}, scorer, {});
-  EXPECT_EQ(l.boxes.size(), 4U);  // the sign proposal and the unknown class count toward nothing
+  // The sign proposal, the unknown class and the zero-score drum count toward nothing.
+  EXPECT_EQ(l.boxes.size(), 4U);
   std::vector<std::string> labels;
   for (const OverlayText& t : l.texts)
     if (t.role == OverlayText::Role::kLabel) labels.push_back(t.text);

@@ -331,7 +331,7 @@ OverlayLayout layout_overlay(cv::Size frame, const std::vector<Detection>& detec
   const cv::Rect frame_rect(0, 0, W, H);
   for (const Detection& d : detections) {
     const int g = scorer.group_of(d.class_name);
-    if (g < 0) continue;
+    if (g < 0 || !(d.score > 0.0F)) continue;  // a zero score (a rejected proposal) adds nothing to c_yolo
     const cv::Rect b = cv::Rect(d.box) & frame_rect;
     if (b.area() <= 0) continue;
     l.boxes.push_back({b, kGroupColours[g % 5], d.coasted ? 1 : box_thickness});

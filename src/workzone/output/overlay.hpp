@@ -73,8 +73,8 @@ struct OverlayLayout {
 /// "25 workers_present" (SpeedColumns::conditional) as the words a plaque shows: "WHEN WORKERS PRESENT".
 std::string conditional_plaque_text(const std::string& conditional);
 
-/// Lays out one frame's overlay. Boxes are drawn for detections whose class belongs to a cue group (what
-/// c_yolo counts); a class of no group (the regulatory-sign proposals read by OCR) gets none.
+/// Lays out one frame's overlay. Boxes are drawn for the detections c_yolo counts: a class of a cue group and
+/// a score above 0; a class of no group (the regulatory-sign proposals read by OCR) gets none.
 OverlayLayout layout_overlay(cv::Size frame, const std::vector<Detection>& detections,
                              const TemporalOutput& row, const SpeedColumns& speed, const CueScorer& scorer,
                              const OverlayConfig& config);
