@@ -34,7 +34,7 @@ void add_synth_command(CLI::App& app) {
       ->required();
   cmd->add_option("--scenario", o->scenario,
                   "Preset: default | short | no-workzone | two-zones | speed-static | speed-digital | "
-                  "speed-board | speed-mixed | speed-degraded")
+                  "speed-board | speed-mixed | speed-degraded | demo")
       ->capture_default_str();
   cmd->add_option("--seed", o->seed, "Random seed (layout, appearance, trace noise)")->capture_default_str();
   cmd->add_option("--fps", o->fps, "Frame rate")->capture_default_str();

@@ -29,7 +29,8 @@ TEST(SpeedSynth, PresetsPlaceTheirKindsWithPlausibleDistinctValues) {
       {"speed-digital", {{"digital_sign", 4}, {"advisory_plaque", 1}}},
       {"speed-board", {{"message_board", 4}}},
       {"speed-mixed", {{"r2_1", 2}, {"digital_sign", 1}, {"message_board", 1}, {"advisory_plaque", 1}}},
-      {"speed-degraded", {{"r2_1", 2}, {"digital_sign", 2}, {"message_board", 1}, {"advisory_plaque", 1}}}};
+      {"speed-degraded", {{"r2_1", 2}, {"digital_sign", 2}, {"message_board", 1}, {"advisory_plaque", 1}}},
+      {"demo", {{"r2_1", 2}, {"digital_sign", 1}, {"message_board", 1}, {"advisory_plaque", 1}}}};
   const Camera cam = Camera::for_size(960, 540);
   for (const auto& [name, kinds] : expected) {
     const Scenario s = preset(name, 11);
@@ -54,6 +55,24 @@ TEST(SpeedSynth, PresetsPlaceTheirKindsWithPlausibleDistinctValues) {
     }
     EXPECT_EQ(got, kinds) << name;
   }
+}
+
+TEST(SpeedSynth, DemoDriveShowsPlainRoadFirstThenOneZone) {
+  // scripts/demo.sh's drive: some seconds of OUTSIDE before the first warning sign is in view, then
+  // APPROACHING, one INSIDE stretch with every speed sign, EXITING and OUTSIDE again.
+  const Scenario s = preset("demo", 7);
+  const auto states = ground_truth_states(s, Camera::for_size(960, 540), 30.0, GroundTruthConfig{});
+  std::vector<std::pair<ZoneState, std::size_t>> runs;
+  for (std::size_t i = 0; i < states.size(); ++i)
+    if (runs.empty() || runs.back().first != states[i]) runs.emplace_back(states[i], i);
+  ASSERT_EQ(runs.size(), 5U);
+  EXPECT_EQ(runs[0].first, ZoneState::kOutside);
+  EXPECT_EQ(runs[1].first, ZoneState::kApproaching);
+  EXPECT_EQ(runs[2].first, ZoneState::kInside);
+  EXPECT_EQ(runs[3].first, ZoneState::kExiting);
+  EXPECT_EQ(runs[4].first, ZoneState::kOutside);
+  EXPECT_GE(runs[1].second, 5U * 30U) << "at least 5 s of plain road first";
+  EXPECT_LE(states.size(), 45U * 30U) << "short enough for a quick demo";
 }
 
 TEST(SpeedSynth, PostedLimitFollowsRegulatorySignsInOrder) {

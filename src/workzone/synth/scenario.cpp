@@ -329,9 +329,9 @@ std::string default_class_name(ObjectKind kind) {
 }
 
 const std::vector<std::string>& scenario_preset_names() {
-  static const std::vector<std::string> names = {"default",     "short",        "no-workzone",
-                                                 "two-zones",   "speed-static", "speed-digital",
-                                                 "speed-board", "speed-mixed",  "speed-degraded"};
+  static const std::vector<std::string> names = {"default",      "short",         "no-workzone", "two-zones",
+                                                 "speed-static", "speed-digital", "speed-board", "speed-mixed",
+                                                 "speed-degraded", "demo"};
   return names;
 }
 
@@ -376,12 +376,14 @@ Result<ScenarioConfig> scenario_preset(const std::string& name, std::uint32_t se
     c.zones = {ZoneSpec{}, second};
     return c;
   }
-  if (name.rfind("speed-", 0) == 0) {
+  if (name.rfind("speed-", 0) == 0 || name == "demo") {
     // 65 mph through one long zone; speed signs from the advance area on, 150 m apart (5 s), each legible
-    // for about 1.3-2 s.
+    // for about 1.3-2 s. The demo drive (scripts/demo.sh) has the speed-mixed signs 120 m apart and first
+    // ~6 s of plain road before its first advance warning sign is in view.
+    const bool demo = name == "demo";
     c.speed_mps = 29.0;
     ZoneSpec z;
-    z.start_m = 330.0;
+    z.start_m = demo ? 520.0 : 330.0;
     z.warning_span_m = 200.0;
     z.work_m = 0.0;  // set below from the number of signs
     z.device_spacing_m = 15.0;
@@ -393,12 +395,13 @@ Result<ScenarioConfig> scenario_preset(const std::string& name, std::uint32_t se
       sp.digital = 4, sp.advisory = 1;
     else if (name == "speed-board")
       sp.boards = 4;
-    else if (name == "speed-mixed")
+    else if (name == "speed-mixed" || demo)
       sp.r2_1 = 2, sp.digital = 1, sp.boards = 1, sp.advisory = 1;
     else if (name == "speed-degraded")
       sp.r2_1 = 2, sp.digital = 2, sp.boards = 1, sp.advisory = 1;
     else
       return fail("unknown scenario '" + name + "'");
+    if (demo) sp.spacing_m = 120.0;
     const int n = sp.r2_1 + sp.advisory + sp.digital + sp.boards;
     z.work_m = std::max(150.0, sp.first_m + sp.spacing_m * n + 20.0);
     c.zones = {z};
