@@ -89,8 +89,10 @@ Status OverlaySink::write(const FrameResult& f) {
 }
 
 Status OverlaySink::finish(const RunSummary&) {
-  video_.reset();  // closing the writer writes the container's index
-  return {};
+  if (!video_) return {};
+  Status st = video_->close();  // closing the writer writes the container's index
+  video_.reset();
+  return st;
 }
 
 Status SummarySink::finish(const RunSummary& summary) {

@@ -46,17 +46,29 @@ struct CropVerifierConfig {
 
 template <typename V, typename C>
 void visit_fields(V& v, C& c) requires std::is_same_v<std::remove_const_t<C>, CropVerifierConfig> {
-  v.choice("type", c.type, {kCropVerifierAuto, kCropVerifierNone, kCropVerifierOnnx});
-  v.text("model", c.model);
-  v.text("card", c.card);
-  v.number("min_probability", c.min_probability, 0.0, 1.0);
-  v.choice("score", c.score, {kCropVerifierScoreProbability, kCropVerifierScoreVeto});
-  v.number("reverify_s", c.reverify_s, 0.0, 60.0);
-  v.number("regrow_ratio", c.regrow_ratio, 1.0, 10.0);
-  v.number("track_iou", c.track_iou, 0.01, 1.0);
-  v.integer("track_history", c.track_history, 1, 100);
-  v.integer("threads", c.threads, 1, 64);
-  v.number("proposal_min_score", c.proposal_min_score, 0.0, 1.0);
+  v.choice("type", c.type, {kCropVerifierAuto, kCropVerifierNone, kCropVerifierOnnx},
+           "auto = on with the cue detector on video, off with an ONNX detector and for replays; none; onnx");
+  v.text("model", c.model,
+         "The verifier's ONNX model; empty = the shipped models/crop_verifier/crop_verifier.onnx");
+  v.text("card", c.card,
+         "The model's card (classes, crop geometry); empty = crop_verifier.yaml next to the model");
+  v.number("min_probability", c.min_probability, 0.0, 1.0,
+           "A proposal becomes a detection when its best work-zone class is at least this probable");
+  v.choice(
+      "score", c.score, {kCropVerifierScoreProbability, kCropVerifierScoreVeto},
+      "probability: the class and its probability; veto: the proposal's own class and score, kept when the "
+      "model calls it a device");
+  v.number("reverify_s", c.reverify_s, 0.0, 60.0,
+           "A tracked proposal is classified again after this many seconds");
+  v.number("regrow_ratio", c.regrow_ratio, 1.0, 10.0,
+           "... or when its box height changed by more than this factor since its last classification");
+  v.number("track_iou", c.track_iou, 0.01, 1.0,
+           "A proposal continues a track when their boxes overlap this much");
+  v.integer("track_history", c.track_history, 1, 100,
+            "A track's probabilities are the mean of its last this-many classifications");
+  v.integer("threads", c.threads, 1, 64, "ONNX Runtime intra-op threads");
+  v.number("proposal_min_score", c.proposal_min_score, 0.0, 1.0,
+           "The cue detector's min_score while the verifier judges its proposals");
 }
 
 }  // namespace workzone
