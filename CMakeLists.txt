@@ -18,6 +18,7 @@ find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(tl-expected REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of the fleet plan's videos
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TESSERACT IMPORTED_TARGET tesseract)
 
@@ -55,7 +56,7 @@ add_library(workzone_lib STATIC ${WORKZONE_SOURCES})
 target_include_directories(workzone_lib PUBLIC src)
 target_link_libraries(workzone_lib
   PUBLIC ${OpenCV_LIBS} yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog tl::expected Threads::Threads
-  PRIVATE workzone_warnings)
+  PRIVATE workzone_warnings OpenSSL::Crypto)
 if(WORKZONE_HAVE_ORT)
   target_link_libraries(workzone_lib PUBLIC onnxruntime::onnxruntime)
   target_compile_definitions(workzone_lib PUBLIC WORKZONE_HAVE_ORT=1)

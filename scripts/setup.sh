@@ -13,6 +13,7 @@ apt_packages=(
   libtesseract-dev tesseract-ocr-eng
   ffmpeg libgstreamer1.0-dev gstreamer1.0-plugins-base gstreamer1.0-plugins-good gstreamer1.0-libav
   python3-onnx python3-numpy nodejs npm
+  libssl-dev slurm-wlm munge
 )
 missing=()
 for p in "${apt_packages[@]}"; do

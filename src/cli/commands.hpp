@@ -13,6 +13,7 @@ void add_run_command(CLI::App& app);
 void add_synth_command(CLI::App&);
 void add_signs_command(CLI::App&);
 void add_eval_speed_command(CLI::App&);
+void add_fleet_command(CLI::App&);
 
 void set_exit_code(int code);
 int exit_code();

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   workzone::cli::add_synth_command(app);
   workzone::cli::add_signs_command(app);
   workzone::cli::add_eval_speed_command(app);
+  workzone::cli::add_fleet_command(app);
   CLI11_PARSE(app, argc, argv);
   return workzone::cli::exit_code();
 }

@@ -12,32 +12,34 @@
 namespace workzone {
 namespace fs = std::filesystem;
 
-std::vector<std::string> list_videos(const std::string& dir) {
+bool has_video_extension(const std::string& path) {
   static const char* kExtensions[] = {".mp4", ".avi", ".mov", ".mkv", ".webm", ".m4v"};
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return std::any_of(std::begin(kExtensions), std::end(kExtensions), [&](const char* e) { return ext == e; });
+}
+
+std::vector<std::string> list_videos(const std::string& dir) {
   std::vector<std::string> out;
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    if (!entry.is_regular_file()) continue;
-    std::string ext = entry.path().extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-    if (std::any_of(std::begin(kExtensions), std::end(kExtensions), [&](const char* e) { return ext == e; }))
+    if (entry.is_regular_file() && has_video_extension(entry.path().string()))
       out.push_back(entry.path().string());
   }
   std::sort(out.begin(), out.end());
   return out;
 }
 
-namespace {
-bool already_complete(const fs::path& out_dir) {
-  std::ifstream in(out_dir / "summary.json");
+bool run_is_complete(const std::string& out_dir) {
+  std::ifstream in(fs::path(out_dir) / "summary.json");
   if (!in) return false;
   try {
-    return nlohmann::json::parse(in).value("complete", false);
+    const auto summary = nlohmann::json::parse(in);
+    return summary.is_object() && summary.value("complete", false);
   } catch (const nlohmann::json::exception&) {
     return false;  // a half-written summary means the run did not finish
   }
 }
-}  // namespace
 
 Result<BatchResult> run_batch(const Config& config, const std::string& dir, const BatchOptions& options,
                               const BatchProgress& progress) {
@@ -59,7 +61,7 @@ Result<BatchResult> run_batch(const Config& config, const std::string& dir, cons
       const fs::path out = fs::path(options.run.out_dir) / video.stem();
       bool skipped = false;
       std::optional<std::string> error;
-      if (already_complete(out)) {
+      if (run_is_complete(out.string())) {
         skipped = true;
       } else {
         RunOptions run = options.run;

@@ -9,8 +9,14 @@
 
 namespace workzone {
 
+/// Whether the file name ends in a video extension (mp4, avi, mov, mkv, webm, m4v; any case).
+bool has_video_extension(const std::string& path);
+
 /// Video files (mp4, avi, mov, mkv, webm) directly in `dir`, sorted; empty when there are none.
 std::vector<std::string> list_videos(const std::string& dir);
+
+/// Whether out_dir holds a finished run: its summary.json parses and says "complete": true.
+bool run_is_complete(const std::string& out_dir);
 
 struct BatchOptions {
   RunOptions run;  // input and out_dir are per video; the rest applies to every video
