@@ -136,6 +136,8 @@ start() {
   fi
   chown munge:munge "$munge_dir/munge.key"
   chmod 400 "$munge_dir/munge.key"
+  su -s /bin/sh munge -c "test -w '$munge_dir'" ||
+    { say "the munge user cannot reach $munge_dir: make the folders above it searchable (chmod o+x)"; exit 1; }
   su -s /bin/sh munge -c "/usr/sbin/munged --socket='$socket' --key-file='$munge_dir/munge.key' \
     --log-file='$munge_dir/munged.log' --pid-file='$munge_dir/munged.pid' --seed-file='$munge_dir/munged.seed'" ||
     { say "munged did not start (see $munge_dir/munged.log)"; stop_daemons; exit 1; }

@@ -21,3 +21,13 @@ foreach(dir ${WORKZONE_TEST_DIRS})
     endif()
   endif()
 endforeach()
+
+# `workzone fleet` on a real single-node Slurm that the script starts and stops (skipped, saying why, when
+# it cannot: not root, slurm-wlm or munge absent). Not under the sanitizers: test_fleet runs the same code
+# in-process there, and the scheduler round trips would only add CI time.
+if(NOT WORKZONE_SANITIZE)
+  add_test(NAME fleet.SlurmEndToEnd
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fleet/slurm_end_to_end.sh $<TARGET_FILE:workzone>
+                   ${CMAKE_SOURCE_DIR}/scripts/slurm_local.sh)
+  set_tests_properties(fleet.SlurmEndToEnd PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+endif()
