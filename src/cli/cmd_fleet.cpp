@@ -86,10 +86,9 @@ void add_plan(CLI::App& fleet) {
       return;
     }
     double total = 0;
-    int unreadable = 0, annotated = 0;
+    int annotated = 0;
     for (const auto& v : plan->videos) {
       total += v.duration_s;
-      unreadable += !v.probe_error.empty();
       annotated += v.ground_truth;
     }
     std::printf("plan: %zu videos (%.1f s of video) in %zu shards -> %s/plan.json\n", plan->videos.size(),
@@ -99,7 +98,6 @@ void add_plan(CLI::App& fleet) {
       if (!v.probe_error.empty())
         std::printf("plan: %s does not open (%s); its entry will fail\n", v.name.c_str(),
                     v.probe_error.c_str());
-    (void)unreadable;
   });
 }
 

@@ -129,8 +129,9 @@ Result<SubmitResult> submit(const FleetDir& dir, const SubmitOptions& options,
   }
   if (program_available("squeue")) {
     auto active = active_submission(dir);
-    if (!active) return tl::unexpected(active.error());
-    if (*active)
+    // Locally the video locks keep runners apart, so an unreachable controller does not stop --local.
+    if (!active && options.slurm) return tl::unexpected(active.error());
+    if (active && *active)
       return fail(dir.root + ": an earlier submission still has job " + **active +
                   " queued or running; wait for it (workzone fleet status) or scancel it, then submit again");
   }
