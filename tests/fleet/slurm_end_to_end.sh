@@ -69,17 +69,19 @@ array="$(json slurm_run/submissions/1/submission.json "d['array_job']")"
 # Cancel shard 0's task while one of its videos is part-way: its run has rows in work/, not all of them.
 shard0="$(json slurm_run/plan.json "' '.join(s for s in d['shards'][0]['videos'] if s != 'broken')")"
 victim=""
+shopt -s nullglob
 for ((i = 0; i < 3000; i++)); do
   [[ -z $victim ]] || break
   for id in $shard0; do
     for run in slurm_run/work/"$id"/*/; do
-      [[ -f $run/timeline.csv ]] || continue
-      rows=$(($(wc -l <"$run/timeline.csv") - 1))
+      # The run may finish and move to runs/ between two looks: a vanished file counts as no rows.
+      rows=$(($({ wc -l <"$run/timeline.csv"; } 2>/dev/null || echo 1) - 1))
       if ((rows >= 2 && rows <= 100)); then victim="$id"; break 2; fi
     done
   done
   sleep 0.02
 done
+shopt -u nullglob
 [[ -n $victim ]] || die "never saw a shard-0 video in progress"
 scancel "${array}_0"
 wait_for_empty_queue
